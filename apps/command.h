@@ -1,0 +1,70 @@
+#pragma once
+// The `coplanar` binary's subcommands. Each cmd_*.cc registers one command:
+// a thin parser from flags into a stage's options, then a library call.
+#include <string>
+#include <vector>
+
+namespace coplanar::cli {
+
+using CommandFn = int (*)(int argc, char** argv);
+
+struct Command {
+  std::string name;
+  std::string summary;
+  CommandFn run;
+};
+
+bool RegisterCommand(const std::string& name, const std::string& summary,
+                     CommandFn run);
+const std::vector<Command>& Commands();
+
+// Registers `fn` as subcommand `name` at start-up.
+#define COPLANAR_COMMAND(name, summary, fn) \
+  static const bool registered_##fn =       \
+      ::coplanar::cli::RegisterCommand(name, summary, fn)
+
+// GNU-style flag parser: `--name value`, `--name=value`, `--flag`,
+// positionals; `--help` prints the generated usage. Bad values throw
+// InputError naming the flag.
+class ArgParser {
+ public:
+  ArgParser(std::string command, std::string description);
+
+  void AddPositional(const std::string& name, std::string* value,
+                     const std::string& help, bool required = true);
+  void AddFlag(const std::string& name, bool* value, const std::string& help);
+  void AddOption(const std::string& name, std::string* value,
+                 const std::string& help);
+  void AddOption(const std::string& name, int* value, const std::string& help);
+  void AddOption(const std::string& name, double* value,
+                 const std::string& help);
+  void AddOption(const std::string& name, unsigned long long* value,
+                 const std::string& help);
+
+  // argv[0] is the subcommand name. Returns false when --help was printed
+  // (the command then returns 0).
+  bool Parse(int argc, char** argv);
+  // True when the user gave --name explicitly.
+  bool Given(const std::string& name) const;
+  std::string Usage() const;
+
+ private:
+  enum class Kind { kFlag, kString, kInt, kDouble, kUint64 };
+  struct Option {
+    std::string name;
+    Kind kind;
+    void* value;
+    std::string help;
+    std::string default_text;
+    bool required = false;
+    bool given = false;
+  };
+  void Assign(Option& option, const std::string& text);
+  Option* FindOption(const std::string& name);
+  std::string command_;
+  std::string description_;
+  std::vector<Option> options_;
+  std::vector<Option> positionals_;
+};
+
+}  // namespace coplanar::cli

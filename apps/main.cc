@@ -1,0 +1,69 @@
+// coplanar: monocular leg motion capture with the coplanar constraint.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "command.h"
+#include "coplanar/core/error.h"
+#include "coplanar/version.h"
+
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "coplanar %s - 3D leg motion from one video (Pan & Ma coplanar "
+      "constraint)\n\nusage: coplanar COMMAND [options]\n\ncommands:\n",
+      COPLANAR_VERSION);
+  for (const auto& c : coplanar::cli::Commands()) {
+    std::printf("  %-10s %s\n", c.name.c_str(), c.summary.c_str());
+  }
+  std::printf(
+      "  %-10s %s\n  %-10s %s\n\nRun 'coplanar COMMAND --help' for a "
+      "command's options.\n",
+      "help", "show this help, or 'help COMMAND'", "version",
+      "print the version");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "help") ||
+      !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    if (argc >= 3 && !std::strcmp(argv[1], "help")) {
+      for (const auto& c : coplanar::cli::Commands()) {
+        if (c.name == argv[2]) {
+          char help[] = "--help";
+          char* args[] = {argv[2], help, nullptr};
+          return c.run(2, args);
+        }
+      }
+      std::fprintf(stderr, "coplanar: error: unknown command '%s'\n", argv[2]);
+      return coplanar::kExitBadInput;
+    }
+    PrintHelp();
+    return argc < 2 ? coplanar::kExitBadInput : coplanar::kExitOk;
+  }
+  const std::string name = argv[1];
+  if (name == "version" || name == "--version") {
+    std::printf("coplanar %s\n", COPLANAR_VERSION);
+    return coplanar::kExitOk;
+  }
+  for (const auto& c : coplanar::cli::Commands()) {
+    if (c.name != name) continue;
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const coplanar::InputError& e) {
+      std::fprintf(stderr, "coplanar %s: error: %s\n", name.c_str(), e.what());
+      return coplanar::kExitBadInput;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "coplanar %s: internal error: %s\n", name.c_str(),
+                   e.what());
+      return coplanar::kExitInternal;
+    }
+  }
+  std::fprintf(stderr,
+               "coplanar: error: unknown command '%s' (see coplanar help)\n",
+               name.c_str());
+  return coplanar::kExitBadInput;
+}

@@ -1,0 +1,169 @@
+#include "coplanar/core/camera.h"
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+
+namespace coplanar {
+
+Camera Camera::FromFocal(int width, int height, double focal_px) {
+  Camera camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = camera.fy = focal_px;
+  camera.cx = width / 2.0;
+  camera.cy = height / 2.0;
+  return camera;
+}
+
+Camera Camera::FromHorizontalFov(int width, int height, double hfov_deg) {
+  double focal = (width / 2.0) / std::tan(hfov_deg * M_PI / 360.0);
+  return FromFocal(width, height, focal);
+}
+
+Camera Camera::Load(const std::string& path) {
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) {
+      ThrowInputError(path, "cannot open camera file");
+    }
+  } catch (const cv::Exception&) {
+    ThrowInputError(path, "not an OpenCV FileStorage YAML/XML camera file");
+  }
+  auto node = [&](const char* a, const char* b) {
+    cv::FileNode n = fs[a];
+    return n.empty() ? fs[b] : n;
+  };
+  cv::Mat K, dist;
+  try {
+    cv::FileNode k_node = node("camera_matrix", "Camera_Matrix");
+    if (k_node.empty()) ThrowInputError(path, "no 'camera_matrix' entry");
+    k_node >> K;
+    cv::FileNode d_node =
+        node("distortion_coefficients", "Distortion_Coefficients");
+    if (!d_node.empty()) d_node >> dist;
+  } catch (const cv::Exception&) {
+    ThrowInputError(path, "'camera_matrix' is not a 3x3 matrix");
+  }
+  if (K.rows != 3 || K.cols != 3) {
+    ThrowInputError(path, "'camera_matrix' is not a 3x3 matrix");
+  }
+  K.convertTo(K, CV_64F);
+  Camera camera;
+  camera.fx = K.at<double>(0, 0);
+  camera.fy = K.at<double>(1, 1);
+  camera.cx = K.at<double>(0, 2);
+  camera.cy = K.at<double>(1, 2);
+  camera.distortion = {0, 0, 0, 0, 0};
+  if (!dist.empty()) {
+    dist.convertTo(dist, CV_64F);
+    dist = dist.reshape(1, 1);
+    if (dist.cols < 4) {
+      ThrowInputError(path, "'distortion_coefficients' needs 4 or 5 values");
+    }
+    for (int i = 0; i < std::min(5, dist.cols); ++i) {
+      camera.distortion[i] = dist.at<double>(0, i);
+    }
+  }
+  auto read_int = [&](const char* a, const char* b) {
+    cv::FileNode n = node(a, b);
+    return n.empty() ? 0 : static_cast<int>(n.real());
+  };
+  camera.width = read_int("image_width", "Image_Width");
+  camera.height = read_int("image_height", "Image_Height");
+  camera.Check(path);
+  return camera;
+}
+
+void Camera::Save(const std::string& path) const {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) ThrowInputError(path, "cannot write camera file");
+  cv::Mat K = (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
+  cv::Mat dist(1, 5, CV_64F);
+  for (int i = 0; i < 5; ++i) dist.at<double>(0, i) = distortion[i];
+  fs << "image_width" << width << "image_height" << height;
+  fs << "camera_matrix" << K << "distortion_coefficients" << dist;
+}
+
+void Camera::Check(const std::string& what) const {
+  auto fail = [&](const std::string& problem) {
+    ThrowInputError(what, problem);
+  };
+  if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) {
+    std::ostringstream s;
+    s << "focal length must be > 0 (fx=" << fx << ", fy=" << fy << ")";
+    fail(s.str());
+  }
+  if (!std::isfinite(cx) || !std::isfinite(cy)) {
+    fail("principal point is not finite");
+  }
+  for (double d : distortion) {
+    if (!std::isfinite(d)) fail("distortion coefficient is not finite");
+  }
+  if (width < 0 || height < 0) fail("image size must be >= 0");
+}
+
+bool Camera::HasDistortion() const {
+  for (double d : distortion) {
+    if (d != 0.0) return true;
+  }
+  return false;
+}
+
+Eigen::Vector2d Camera::NormalisedFromPixel(const Eigen::Vector2d& pixel) const {
+  if (!HasDistortion()) {
+    return {(pixel.x() - cx) / fx, (pixel.y() - cy) / fy};
+  }
+  return NormalisedFromPixel(std::vector<Eigen::Vector2d>{pixel}).front();
+}
+
+std::vector<Eigen::Vector2d> Camera::NormalisedFromPixel(
+    const std::vector<Eigen::Vector2d>& pixels) const {
+  std::vector<Eigen::Vector2d> out(pixels.size());
+  if (!HasDistortion()) {
+    for (size_t i = 0; i < pixels.size(); ++i) {
+      out[i] = {(pixels[i].x() - cx) / fx, (pixels[i].y() - cy) / fy};
+    }
+    return out;
+  }
+  std::vector<cv::Point2d> src(pixels.size()), dst;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    src[i] = {pixels[i].x(), pixels[i].y()};
+  }
+  if (src.empty()) return out;
+  cv::Mat K = (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
+  cv::Mat dist(1, 5, CV_64F, const_cast<double*>(distortion.data()));
+  // More iterations than OpenCV's default 5: strong barrel distortion at the
+  // image corners otherwise leaves sub-pixel bias.
+  cv::undistortPoints(src, dst, K, dist, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT |
+                                           cv::TermCriteria::EPS,
+                                       50, 1e-12));
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    out[i] = std::isfinite(pixels[i].x())
+                 ? Eigen::Vector2d(dst[i].x, dst[i].y)
+                 : Eigen::Vector2d(NAN, NAN);
+  }
+  return out;
+}
+
+Eigen::Vector2d Camera::PixelFromNormalised(
+    const Eigen::Vector2d& normalised) const {
+  const double x = normalised.x(), y = normalised.y();
+  const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2],
+               p2 = distortion[3], k3 = distortion[4];
+  const double r2 = x * x + y * y;
+  const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+  const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  return {fx * xd + cx, fy * yd + cy};
+}
+
+Eigen::Vector2d Camera::PixelFromCamera(const Eigen::Vector3d& camera) const {
+  return PixelFromNormalised(camera.head<2>() / camera.z());
+}
+
+}  // namespace coplanar

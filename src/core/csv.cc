@@ -1,0 +1,128 @@
+#include "coplanar/core/csv.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "coplanar/core/error.h"
+
+namespace coplanar {
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  auto flush = [&]() {
+    size_t begin = field.find_first_not_of(" \t\r");
+    size_t end = field.find_last_not_of(" \t\r");
+    fields.push_back(begin == std::string::npos
+                         ? std::string()
+                         : field.substr(begin, end - begin + 1));
+    field.clear();
+  };
+  for (char c : line) {
+    if (c == ',') {
+      flush();
+    } else {
+      field.push_back(c);
+    }
+  }
+  flush();
+  return fields;
+}
+
+CsvReader::CsvReader(const std::string& path,
+                     const std::vector<std::string>& required_columns)
+    : path_(path), in_(path) {
+  if (!in_) ThrowInputError(path, "cannot open file");
+  std::string header;
+  while (std::getline(in_, header)) {
+    ++line_;
+    if (header.find_first_not_of(" \t\r") != std::string::npos) break;
+    header.clear();
+  }
+  if (header.empty()) ThrowInputError(path, "file is empty (no CSV header)");
+  std::vector<std::string> names = SplitCsvLine(header);
+  for (size_t i = 0; i < names.size(); ++i) columns_[names[i]] = i;
+  for (const std::string& name : required_columns) {
+    if (!columns_.count(name)) {
+      std::string clean = header;
+      if (!clean.empty() && clean.back() == '\r') clean.pop_back();
+      ThrowInputError(path, "missing column '" + name + "' (header is '" +
+                                clean + "')");
+    }
+  }
+}
+
+bool CsvReader::Next() {
+  std::string text;
+  while (std::getline(in_, text)) {
+    ++line_;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    fields_ = SplitCsvLine(text);
+    if (fields_.size() != columns_.size()) {
+      Fail("expected " + std::to_string(columns_.size()) + " fields, found " +
+           std::to_string(fields_.size()));
+    }
+    return true;
+  }
+  return false;
+}
+
+void CsvReader::Fail(const std::string& problem) const {
+  ThrowInputError(path_, "line " + std::to_string(line_) + ": " + problem);
+}
+
+bool CsvReader::Has(const std::string& column) const {
+  return columns_.count(column) > 0;
+}
+
+size_t CsvReader::Index(const std::string& column) const {
+  auto it = columns_.find(column);
+  if (it == columns_.end()) Fail("no column '" + column + "'");
+  return it->second;
+}
+
+const std::string& CsvReader::Text(const std::string& column) const {
+  return fields_[Index(column)];
+}
+
+double CsvReader::Number(const std::string& column) const {
+  const std::string& text = Text(column);
+  if (text.empty() || text == "NaN" || text == "nan" || text == "NAN") {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  char* end = nullptr;
+  double value = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0') {
+    Fail("column '" + column + "': '" + text + "' is not a number");
+  }
+  return value;
+}
+
+double CsvReader::FiniteNumber(const std::string& column) const {
+  double value = Number(column);
+  if (!std::isfinite(value)) {
+    Fail("column '" + column + "' is '" + Text(column) +
+         "', a finite number is required");
+  }
+  return value;
+}
+
+int CsvReader::Integer(const std::string& column) const {
+  const std::string& text = Text(column);
+  char* end = nullptr;
+  long value = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0') {
+    Fail("column '" + column + "': '" + text + "' is not an integer");
+  }
+  return static_cast<int>(value);
+}
+
+std::string CsvNumber(double value, int digits) {
+  if (!std::isfinite(value)) return "NaN";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, value);
+  return buffer;
+}
+
+}  // namespace coplanar
