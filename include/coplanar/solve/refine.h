@@ -1,0 +1,124 @@
+#pragma once
+// Local refinement beyond the paper (DESIGN.md "Local refinement"): from a
+// plane, minimise the reprojection error in pixels -- the maximum-likelihood
+// cost under image noise -- over the plane (nx, ny), the link lengths, and per
+// frame the in-plane position of the chain's first joint and the angle of
+// each link. Levenberg-Marquardt with forward-mode automatic derivatives
+// (exact Jacobian) and the per-frame blocks eliminated by the Schur
+// complement, so an iteration costs O(frames). Residuals are exact pixels:
+// the model's 3D points are projected through Camera's full distortion
+// model and compared with the observed (distorted) pixels.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "coplanar/core/camera.h"
+#include "coplanar/solve/geometry.h"
+
+namespace coplanar {
+
+struct RefineOptions {
+  bool enabled = true;                 // false: keep the GA's plane as is
+  int max_iterations = 50;             // LM iterations, >= 1
+  double function_tolerance = 1e-10;   // stop when the cost falls by less
+                                       // than this fraction in a step
+  double parameter_tolerance = 1e-10;  // stop when |step| < this (|x| + this)
+  double gradient_tolerance = 1e-12;   // stop when max |J^T r| < this, px^2
+  double initial_lambda = 1e-4;        // initial damping, times diag(J^T J)
+  // Throws InputError naming the bad field and value.
+  void Check() const;
+};
+
+enum class RefineTermination {
+  kFunctionTolerance,   // converged: cost change below function_tolerance
+  kParameterTolerance,  // converged: step below parameter_tolerance
+  kGradientTolerance,   // converged: gradient below gradient_tolerance
+  kMaxIterations,       // max_iterations done
+  kNoProgress,          // no step lowered the cost (damping exhausted)
+  kSkipped,             // refinement disabled
+};
+const char* ToString(RefineTermination termination);
+
+struct RefineSummary {
+  int iterations = 0;
+  int num_residuals = 0;        // 2 per observed marker
+  int num_parameters = 0;       // free parameters
+  double initial_cost = 0.0;    // 1/2 sum of squared residuals, px^2
+  double final_cost = 0.0;      // px^2
+  double initial_rms_px = 0.0;  // RMS marker reprojection distance, pixels
+  double final_rms_px = 0.0;    // pixels
+  // Gauss-Newton covariance of (nx, ny) scaled by the residual variance
+  // (zeros for fixed parameters; NaN when there is no redundancy).
+  Eigen::Matrix2d plane_covariance = Eigen::Matrix2d::Zero();
+  // Standard deviation of the unit normal's direction, degrees (NaN when
+  // there is no redundancy).
+  double normal_sd_deg = 0.0;
+  RefineTermination termination = RefineTermination::kMaxIterations;
+  bool converged() const {
+    return termination == RefineTermination::kFunctionTolerance ||
+           termination == RefineTermination::kParameterTolerance ||
+           termination == RefineTermination::kGradientTolerance;
+  }
+  std::string BriefReport() const;
+};
+
+// An orthonormal frame of the plane n_u . X = 1: `origin` is the foot of the
+// perpendicular from the camera centre, e1 = (1, 0, -nx)/sqrt(1 + nx^2) is
+// horizontal in the plane, e2 = normal x e1.
+struct PlaneFrame {
+  Eigen::Vector3d origin, e1, e2, normal;
+  static PlaneFrame Of(const Plane& plane);
+  // In-plane coordinates of a camera-frame point (projected onto the plane).
+  Eigen::Vector2d InPlaneFromCamera(const Eigen::Vector3d& camera) const;
+  Eigen::Vector3d CameraFromInPlane(const Eigen::Vector2d& in_plane) const;
+};
+
+// A chain of k links in one plane over a window (plane units, D = 1).
+struct ChainModel {
+  Plane plane;
+  std::vector<double> lengths;          // k link lengths, plane units
+  std::vector<Eigen::Vector2d> origin;  // per frame: first joint, in-plane
+  std::vector<double> angles;           // per frame, k link angles, radians
+                                        // from e1 towards e2 (frame-major)
+  int num_links() const { return static_cast<int>(lengths.size()); }
+  int num_frames() const { return static_cast<int>(origin.size()); }
+  // Camera-frame points of one frame's k+1 joints.
+  std::vector<Eigen::Vector3d> Points(int frame) const;
+};
+
+// Observed pixels of a chain's joints (all detected), frame-major.
+struct ChainPixels {
+  int num_joints = 0;
+  std::vector<Eigen::Vector2d> pixels;
+  int num_frames() const {
+    return num_joints > 0 ? static_cast<int>(pixels.size()) / num_joints : 0;
+  }
+  const Eigen::Vector2d& pixel(int frame, int joint) const {
+    return pixels[static_cast<size_t>(frame) * num_joints + joint];
+  }
+};
+
+// Model from a plane: the rays back-projected onto it, lengths their mean,
+// angles and positions from the back-projected points. False when a ray
+// misses the plane (infeasible).
+bool InitialChainModel(const ChainRays& rays, const Plane& plane,
+                       ChainModel* model);
+
+// Refines `model` in place. `constraint` fixes nx and/or ny.
+RefineSummary RefineChain(const ChainPixels& observed, const Camera& camera,
+                          PlaneConstraint constraint,
+                          const RefineOptions& options, ChainModel* model);
+
+// Parameter vector [nx, ny, L_1..L_k, per frame (a, b, theta_1..theta_k)].
+Eigen::VectorXd ChainParameters(const ChainModel& model);
+void SetChainParameters(const Eigen::VectorXd& parameters, ChainModel* model);
+
+// Residuals (reprojected - observed pixels; per frame, per joint u then v)
+// and, when `jacobian` is given, their exact derivatives with respect to
+// ChainParameters (dense; for tests and diagnostics). False when a point is
+// behind the camera.
+bool ChainResiduals(const ChainPixels& observed, const Camera& camera,
+                    const ChainModel& model, Eigen::VectorXd* residuals,
+                    Eigen::MatrixXd* jacobian = nullptr);
+
+}  // namespace coplanar

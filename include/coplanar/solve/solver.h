@@ -1,0 +1,128 @@
+#pragma once
+// The solver stage: labelled 2D tracks + camera -> per-window planes and 3D
+// leg trajectories with one scale for the clip (DESIGN.md "The geometry",
+// "Windows", "One scale for the clip").
+//
+// Per leg and window: rays from undistorted pixels, a genetic search of the
+// plane (nx, ny) on the rigidity criterion xi2 (paper section 3), then
+// Levenberg-Marquardt on the reprojection error in pixels from the GA's best
+// plane, from its mirror (-nx, -ny) and from the GA's best distinct
+// individual. The two best distinct minima are kept; each window's choice
+// is made by cost and continuity of the normal with neighbouring windows
+// (a two-state Viterbi), and the margin between them is reported.
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "coplanar/core/camera.h"
+#include "coplanar/core/tracks.h"
+#include "coplanar/core/trajectories.h"
+#include "coplanar/solve/genetic.h"
+#include "coplanar/solve/geometry.h"
+#include "coplanar/solve/refine.h"
+#include "coplanar/solve/windows.h"
+
+namespace coplanar {
+
+enum class LegModel {
+  kTwoLink,        // the links of a leg share one plane per window (default)
+  kSingleLink,     // every link in its own plane; shared joints reconciled
+  kPerFramePlane,  // the paper's per-frame plane: not implemented
+};
+const char* ToString(LegModel model);  // two-link|single-link|per-frame-plane
+LegModel LegModelFromString(const std::string& name);  // throws InputError
+
+enum class WindowMode {
+  kAll,   // one plane per leg (per link for single-link) for all frames
+  kAuto,  // virtual-plane segmentation (windows.h)
+};
+const char* ToString(WindowMode mode);                     // all|auto
+WindowMode WindowModeFromString(const std::string& name);  // throws InputError
+
+// "waist-knee,knee-ankle" -> {{waist, knee}, {knee, ankle}}; throws
+// InputError on a malformed list.
+std::vector<std::pair<std::string, std::string>> ParseLinks(
+    const std::string& text);
+std::string FormatLinks(
+    const std::vector<std::pair<std::string, std::string>>& links);
+
+struct SolveOptions {
+  LegModel model = LegModel::kTwoLink;  // see LegModel
+  // Links of every leg (joint names in the tracks). For two-link they must
+  // form a chain (each link shares a joint with the next).
+  std::vector<std::pair<std::string, std::string>> links = {{"waist", "knee"},
+                                                            {"knee", "ankle"}};
+  WindowMode window_mode = WindowMode::kAuto;  // see WindowMode
+  WindowOptions window;                        // segmentation (auto mode)
+  GeneticOptions genetic;  // global search of the plane (nx, ny)
+  RefineOptions refine;    // reprojection refinement
+  double alpha = 1.0;      // weight of xi1 (coplanarity, eq. 13); depths lie on
+                           // the plane in every model here, so xi1 = 0
+  double beta = 1.0;       // weight of xi2 (rigidity, eq. 13), > 0
+  PlaneConstraint constraint = PlaneConstraint::kGeneral;  // nx, ny free
+  double min_ray_plane_angle_deg =
+      kDefaultMinRayPlaneAngleDeg;  // degrees:
+                                    // planes seen more edge-on are infeasible
+  // Minima whose normals differ by more than this are distinct, degrees.
+  double distinct_min_angle_deg = 10.0;
+  // Continuity prior for the mirror choice: a change of this many degrees
+  // between neighbouring windows costs as much as one unit of
+  // log-likelihood (residual sum of squares / (2 sigma^2)), degrees.
+  double continuity_sd_deg = 15.0;
+  unsigned long long seed = 1;        // seeds every window's GA
+  double known_thigh_length_m = 0.0;  // metres; 0 = unknown -> unit "thigh"
+  // Throws InputError naming the bad field and value.
+  void Check() const;
+};
+
+struct WindowSolution {
+  std::string leg;
+  int window = 0;       // index in SolveResult::windows (planes.csv `window`)
+  std::string chain;    // joints of the chain, e.g. "waist-knee-ankle"
+  int first_frame = 0;  // first row (index into Tracks2D rows) covered
+  int last_frame = 0;   // last row covered
+  int first_frame_number = 0;  // tracks.frame[first_frame]
+  int last_frame_number = 0;   // tracks.frame[last_frame]
+  int num_frames = 0;          // rows with every chain marker detected (fitted)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, z > 0
+  double d = 0.0;              // plane: normal . X = d, output units
+  double scale = 1.0;          // output units per plane unit (D = 1 / |n_u|)
+  double cost = 0.0;           // final 1/2 sum of squared pixel residuals, px^2
+  double xi = 0.0;             // alpha xi1 + beta xi2 at the final plane
+  double rms_px = 0.0;         // RMS marker reprojection error, pixels
+  double normal_sd_deg = 0.0;  // standard deviation of the normal, degrees
+  // Cost of the other distinct minimum / cost of the chosen one (> 1: the
+  // chosen one is better; < 1: chosen for continuity; +inf: no distinct
+  // second minimum was found).
+  double ambiguity_margin = 0.0;
+  Eigen::Vector3d alternative_normal = Eigen::Vector3d::Constant(NAN);
+  GeneticSummary genetic;
+  RefineSummary refine;
+  std::vector<double> link_lengths;  // output units, one per chain link
+};
+
+struct SolveResult {
+  Trajectories3D trajectories;
+  std::vector<WindowSolution> windows;
+  // Output units per plane unit of windows[0] (each window has its own:
+  // WindowSolution::scale).
+  double scale_to_unit = 1.0;
+  double seconds = 0.0;  // wall time of SolveTracks
+  std::string BriefReport() const;
+};
+
+// Throws InputError (no file name: the caller adds it) when no leg has the
+// links' joints or no leg has as many usable frames (every marker of a chain
+// detected) as the model needs; a leg short of frames beside a solvable one
+// is left missing with a warning.
+SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
+                        const SolveOptions& options);
+
+// planes.csv: leg,window,first_frame,last_frame,nx,ny,nz,d,rms_px,
+// normal_sd_deg (frame numbers from tracks.frame: first_frame_number,
+// last_frame_number). Throws InputError naming the file when unwritable.
+void WritePlanesCsv(const std::string& path,
+                    const std::vector<WindowSolution>& windows);
+
+}  // namespace coplanar

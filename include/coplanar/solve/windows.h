@@ -1,0 +1,49 @@
+#pragma once
+// "Virtual planes" (Pan & Ma section 4.2; DESIGN.md "Windows"): real gait
+// is planar only over short stretches, so the frames are cut into windows,
+// each with its own plane. A window starts with `min_frames` frames and
+// grows by `step_frames` while its error (RMS reprojection, pixels) stays
+// under `threshold_px` and it is shorter than `max_frames`; then a new
+// window starts, sharing `overlap_frames` with the previous one.
+#include <functional>
+#include <vector>
+
+namespace coplanar {
+
+struct WindowOptions {
+  int min_frames = 15;        // frames a new window starts with (raised to
+                              // what the model needs: Table 1), >= 2
+  int max_frames = 90;        // longest window, frames; 0 = unlimited
+  int step_frames = 5;        // frames added per growth step, >= 1
+  double threshold_px = 2.0;  // a window grows while its RMS marker
+                              // reprojection error stays <= this, pixels
+  int overlap_frames = 0;     // frames a window shares with the previous
+                              // one, >= 0 and < min_frames
+  int max_gap_frames = 15;    // more consecutive unusable frames than this
+                              // (markers lost) end a window (auto mode)
+  // Throws InputError naming the bad field and value.
+  void Check() const;
+};
+
+// A window over frames [first, last] (indices into the fitted frame list).
+struct WindowSpan {
+  int first = 0;
+  int last = 0;
+  double error_px = 0.0;  // the fit's error when the window was closed
+  int num_frames() const { return last - first + 1; }
+};
+
+// Fits frames [first, last]; `grow_from` is -1 for a new window, else the
+// `last` of the accepted fit this one extends (warm start). Returns the
+// error in pixels (+inf when the fit failed).
+using WindowFit = std::function<double(int first, int last, int grow_from)>;
+
+// Cuts frames 0..num_frames-1 into windows; `min_frames` is the effective
+// minimum (>= the model's need). A tail shorter than min_frames gets a window
+// of the last min_frames frames (overlapping the previous one). Every frame
+// is in at least one window when num_frames >= min_frames.
+std::vector<WindowSpan> SegmentVirtualPlanes(int num_frames, int min_frames,
+                                             const WindowOptions& options,
+                                             const WindowFit& fit);
+
+}  // namespace coplanar

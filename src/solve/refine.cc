@@ -1,0 +1,625 @@
+#include "coplanar/solve/refine.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+#include "jet.h"
+
+namespace coplanar {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDegPerRad = 180.0 / M_PI;
+constexpr int kMaxLinks = 3;
+// Points closer to the camera plane than this (plane units) are infeasible.
+constexpr double kMinDepth = 1e-9;
+
+template <typename T>
+[[noreturn]] void Bad(const std::string& field, const T& value,
+                      const std::string& rule) {
+  std::ostringstream s;
+  s << "RefineOptions." << field << " = " << value << ": " << rule;
+  throw InputError(s.str());
+}
+
+// Pixel of a camera-frame point through the full distortion model
+// (Camera::PixelFromNormalised, written for any scalar type).
+template <typename T>
+void Project(const Camera& c, const T& X, const T& Y, const T& Z, T* uv) {
+  const T x = X / Z, y = Y / Z;
+  if (!c.HasDistortion()) {
+    uv[0] = c.fx * x + c.cx;
+    uv[1] = c.fy * y + c.cy;
+    return;
+  }
+  const double k1 = c.distortion[0], k2 = c.distortion[1], p1 = c.distortion[2],
+               p2 = c.distortion[3], k3 = c.distortion[4];
+  const T r2 = x * x + y * y;
+  const T radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const T xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const T yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  uv[0] = c.fx * xd + c.cx;
+  uv[1] = c.fy * yd + c.cy;
+}
+
+// Predicted pixels of one frame's K+1 joints. g = [nx, ny, L_1..L_K],
+// l = [a, b, theta_1..theta_K]. Returns the smallest depth.
+template <int K, typename T>
+double PredictFrame(const T* g, const T* l, const Camera& camera, T* uv) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T& nx = g[0];
+  const T& ny = g[1];
+  const T s2 = nx * nx + ny * ny + 1.0;
+  const T inv_s2 = 1.0 / s2;
+  const T q2 = nx * nx + 1.0;
+  const T q = sqrt(q2);
+  const T e1x = 1.0 / q, e1z = -nx / q;  // e1y = 0
+  const T w = 1.0 / (sqrt(s2) * q);
+  const T e2x = -nx * ny * w, e2y = q2 * w, e2z = -ny * w;
+  T X = nx * inv_s2 + l[0] * e1x + l[1] * e2x;
+  T Y = ny * inv_s2 + l[1] * e2y;
+  T Z = inv_s2 + l[0] * e1z + l[1] * e2z;
+  double min_depth = ValueOf(Z);
+  Project(camera, X, Y, Z, uv);
+  for (int k = 0; k < K; ++k) {
+    const T c = cos(l[2 + k]), s = sin(l[2 + k]);
+    const T& length = g[2 + k];
+    X = X + length * (c * e1x + s * e2x);
+    Y = Y + length * (s * e2y);
+    Z = Z + length * (c * e1z + s * e2z);
+    min_depth = std::min(min_depth, ValueOf(Z));
+    Project(camera, X, Y, Z, uv + 2 * (k + 1));
+  }
+  return min_depth;
+}
+
+template <int K>
+struct Problem {
+  static constexpr int G = 2 + K;        // global parameters
+  static constexpr int L = 2 + K;        // per-frame parameters
+  static constexpr int R = 2 * (K + 1);  // residuals per frame
+  static constexpr int N = G + L;
+  using J = Jet<N>;
+  using MatGG = Eigen::Matrix<double, G, G>;
+  using MatGL = Eigen::Matrix<double, G, L>;
+  using MatLL = Eigen::Matrix<double, L, L>;
+  using VecG = Eigen::Matrix<double, G, 1>;
+  using VecL = Eigen::Matrix<double, L, 1>;
+
+  struct State {
+    VecG global;
+    std::vector<VecL> local;
+  };
+  struct Normal {
+    MatGG A;
+    VecG gg;
+    std::vector<MatGL> B;
+    std::vector<MatLL> D;
+    std::vector<VecL> gl;
+  };
+
+  const ChainPixels& observed;
+  const Camera& camera;
+  bool free_global[G];
+
+  Problem(const ChainPixels& obs, const Camera& cam, PlaneConstraint constraint)
+      : observed(obs), camera(cam) {
+    for (int i = 0; i < G; ++i) free_global[i] = true;
+    if (constraint == PlaneConstraint::kFrontoParallel) {
+      free_global[0] = free_global[1] = false;
+    } else if (constraint == PlaneConstraint::kParallelToY) {
+      free_global[1] = false;
+    }
+  }
+
+  int frames() const { return observed.num_frames(); }
+
+  static State FromModel(const ChainModel& m) {
+    State s;
+    s.global[0] = m.plane.nx;
+    s.global[1] = m.plane.ny;
+    for (int k = 0; k < K; ++k) s.global[2 + k] = m.lengths[k];
+    s.local.resize(m.num_frames());
+    for (int f = 0; f < m.num_frames(); ++f) {
+      s.local[f][0] = m.origin[f].x();
+      s.local[f][1] = m.origin[f].y();
+      for (int k = 0; k < K; ++k) s.local[f][2 + k] = m.angles[f * K + k];
+    }
+    return s;
+  }
+  static void ToModel(const State& s, ChainModel* m) {
+    m->plane = {s.global[0], s.global[1]};
+    m->lengths.resize(K);
+    m->origin.resize(s.local.size());
+    m->angles.resize(s.local.size() * K);
+    for (int k = 0; k < K; ++k) m->lengths[k] = s.global[2 + k];
+    for (size_t f = 0; f < s.local.size(); ++f) {
+      m->origin[f] = {s.local[f][0], s.local[f][1]};
+      for (int k = 0; k < K; ++k) m->angles[f * K + k] = s.local[f][2 + k];
+    }
+  }
+
+  // 1/2 sum of squared residuals; +inf when a point is behind the camera.
+  double Cost(const State& s) const {
+    double cost = 0.0;
+    double uv[R];
+    for (int f = 0; f < frames(); ++f) {
+      if (PredictFrame<K, double>(s.global.data(), s.local[f].data(), camera,
+                                  uv) < kMinDepth) {
+        return kInf;
+      }
+      for (int j = 0; j <= K; ++j) {
+        const Eigen::Vector2d& p = observed.pixel(f, j);
+        const double du = uv[2 * j] - p.x(), dv = uv[2 * j + 1] - p.y();
+        cost += du * du + dv * dv;
+      }
+    }
+    return 0.5 * cost;
+  }
+
+  // Residuals and Jacobian blocks of one frame.
+  void FrameJacobian(const State& s, int f, Eigen::Matrix<double, R, 1>* r,
+                     Eigen::Matrix<double, R, G>* jg,
+                     Eigen::Matrix<double, R, L>* jl) const {
+    J g[G], l[L], uv[R];
+    for (int i = 0; i < G; ++i) g[i] = J(s.global[i], i);
+    for (int i = 0; i < L; ++i) l[i] = J(s.local[f][i], G + i);
+    PredictFrame<K, J>(g, l, camera, uv);
+    for (int j = 0; j <= K; ++j) {
+      const Eigen::Vector2d& p = observed.pixel(f, j);
+      (*r)[2 * j] = uv[2 * j].a - p.x();
+      (*r)[2 * j + 1] = uv[2 * j + 1].a - p.y();
+    }
+    for (int i = 0; i < R; ++i) {
+      jg->row(i) = uv[i].v.template head<G>().transpose();
+      jl->row(i) = uv[i].v.template tail<L>().transpose();
+    }
+    for (int i = 0; i < G; ++i) {
+      if (!free_global[i]) jg->col(i).setZero();
+    }
+  }
+
+  double BuildNormal(const State& s, Normal* n) const {
+    const int F = frames();
+    n->A.setZero();
+    n->gg.setZero();
+    n->B.resize(F);
+    n->D.resize(F);
+    n->gl.resize(F);
+    double cost = 0.0;
+    Eigen::Matrix<double, R, 1> r;
+    Eigen::Matrix<double, R, G> jg;
+    Eigen::Matrix<double, R, L> jl;
+    for (int f = 0; f < F; ++f) {
+      FrameJacobian(s, f, &r, &jg, &jl);
+      cost += 0.5 * r.squaredNorm();
+      n->A.noalias() += jg.transpose() * jg;
+      n->gg.noalias() += jg.transpose() * r;
+      n->B[f].noalias() = jg.transpose() * jl;
+      n->D[f].noalias() = jl.transpose() * jl;
+      n->gl[f].noalias() = jl.transpose() * r;
+    }
+    return cost;
+  }
+
+  // Solves the damped normal equations by the Schur complement; false when
+  // singular. Returns the predicted cost decrease in *predicted.
+  bool Step(const Normal& n, double lambda, State* delta,
+            double* predicted) const {
+    const int F = frames();
+    MatGG S = n.A;
+    VecG rhs = -n.gg;
+    for (int i = 0; i < G; ++i) S(i, i) += lambda * std::max(n.A(i, i), 1e-12);
+    std::vector<Eigen::LDLT<MatLL>> dinv(F);
+    delta->local.resize(F);
+    for (int f = 0; f < F; ++f) {
+      MatLL Dd = n.D[f];
+      for (int i = 0; i < L; ++i) {
+        Dd(i, i) += lambda * std::max(n.D[f](i, i), 1e-12);
+      }
+      dinv[f].compute(Dd);
+      if (dinv[f].info() != Eigen::Success) return false;
+      const MatGL BDi = dinv[f].solve(n.B[f].transpose()).transpose();
+      S.noalias() -= BDi * n.B[f].transpose();
+      rhs.noalias() += BDi * n.gl[f];
+    }
+    for (int i = 0; i < G; ++i) {
+      if (!free_global[i]) {
+        S.row(i).setZero();
+        S.col(i).setZero();
+        S(i, i) = 1.0;
+        rhs[i] = 0.0;
+      }
+    }
+    Eigen::LDLT<MatGG> ldlt(S);
+    if (ldlt.info() != Eigen::Success) return false;
+    delta->global = ldlt.solve(rhs);
+    if (!delta->global.allFinite()) return false;
+    // Predicted decrease: -g^T d - 1/2 d^T H d (undamped H).
+    double pred =
+        -n.gg.dot(delta->global) - 0.5 * delta->global.dot(n.A * delta->global);
+    for (int f = 0; f < F; ++f) {
+      delta->local[f] =
+          dinv[f].solve(-n.gl[f] - n.B[f].transpose() * delta->global);
+      const VecL& dl = delta->local[f];
+      pred -= n.gl[f].dot(dl) + delta->global.dot(n.B[f] * dl) +
+              0.5 * dl.dot(n.D[f] * dl);
+    }
+    *predicted = pred;
+    return true;
+  }
+
+  // Covariance of (nx, ny) from the undamped normal equations, unscaled.
+  Eigen::Matrix2d PlaneCovariance(const Normal& n) const {
+    MatGG S = n.A;
+    for (int f = 0; f < frames(); ++f) {
+      Eigen::LDLT<MatLL> d(n.D[f]);
+      S.noalias() -= n.B[f] * d.solve(n.B[f].transpose());
+    }
+    int free[G], m = 0;
+    for (int i = 0; i < G; ++i) {
+      if (free_global[i]) free[m++] = i;
+    }
+    Eigen::MatrixXd Sf(m, m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) Sf(i, j) = S(free[i], free[j]);
+    }
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    if (m == 0) return cov;
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(Sf);
+    if (!lu.isInvertible()) return Eigen::Matrix2d::Constant(NAN);
+    const Eigen::MatrixXd inv = lu.inverse();
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) {
+        if (free[i] < 2 && free[j] < 2) cov(free[i], free[j]) = inv(i, j);
+      }
+    }
+    return cov;
+  }
+};
+
+double NormalSdDeg(const Plane& plane, const Eigen::Matrix2d& cov) {
+  if (!cov.allFinite()) return NAN;
+  const Eigen::Vector3d nu = plane.ScaledNormal();
+  const double norm = nu.norm();
+  const Eigen::Vector3d n = nu / norm;
+  // d n / d (nx, ny) = (I - n n^T) / |n_u| [e_x e_y].
+  Eigen::Matrix<double, 3, 2> jac;
+  const Eigen::Matrix3d P =
+      (Eigen::Matrix3d::Identity() - n * n.transpose()) / norm;
+  jac.col(0) = P.col(0);
+  jac.col(1) = P.col(1);
+  const double var = (jac * cov * jac.transpose()).trace();
+  return std::sqrt(std::max(0.0, var)) * kDegPerRad;
+}
+
+template <int K>
+RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
+                     PlaneConstraint constraint, const RefineOptions& options,
+                     ChainModel* model) {
+  using P = Problem<K>;
+  P problem(observed, camera, constraint);
+  RefineSummary summary;
+  const int F = observed.num_frames();
+  summary.num_residuals = 2 * (K + 1) * F;
+  int free_globals = 0;
+  for (int i = 0; i < P::G; ++i) free_globals += problem.free_global[i];
+  summary.num_parameters = free_globals + P::L * F;
+
+  typename P::State state = P::FromModel(*model);
+  typename P::Normal normal;
+  double cost = problem.BuildNormal(state, &normal);
+  summary.initial_cost = cost;
+  summary.termination = RefineTermination::kMaxIterations;
+  if (!options.enabled) {
+    summary.termination = RefineTermination::kSkipped;
+  } else if (!std::isfinite(cost)) {
+    summary.termination = RefineTermination::kNoProgress;
+  } else {
+    double lambda = options.initial_lambda;
+    double nu = 2.0;
+    typename P::State delta, trial;
+    trial.local.resize(F);
+    for (int it = 0; it < options.max_iterations; ++it) {
+      double gmax = normal.gg.cwiseAbs().maxCoeff();
+      for (int f = 0; f < F; ++f) {
+        gmax = std::max(gmax, normal.gl[f].cwiseAbs().maxCoeff());
+      }
+      if (gmax < options.gradient_tolerance) {
+        summary.termination = RefineTermination::kGradientTolerance;
+        break;
+      }
+      bool accepted = false;
+      while (!accepted) {
+        double predicted = 0.0;
+        if (!problem.Step(normal, lambda, &delta, &predicted)) {
+          lambda *= nu;
+          nu *= 2.0;
+          if (lambda > 1e16) break;
+          continue;
+        }
+        double step2 = delta.global.squaredNorm(),
+               x2 = state.global.squaredNorm();
+        for (int f = 0; f < F; ++f) {
+          step2 += delta.local[f].squaredNorm();
+          x2 += state.local[f].squaredNorm();
+        }
+        if (std::sqrt(step2) <
+            options.parameter_tolerance *
+                (std::sqrt(x2) + options.parameter_tolerance)) {
+          summary.termination = RefineTermination::kParameterTolerance;
+          break;
+        }
+        trial.global = state.global + delta.global;
+        for (int f = 0; f < F; ++f) {
+          trial.local[f] = state.local[f] + delta.local[f];
+        }
+        const double new_cost = problem.Cost(trial);
+        const double rho = (cost - new_cost) / std::max(predicted, 1e-300);
+        if (std::isfinite(new_cost) && new_cost < cost && rho > 0.0) {
+          const double decrease = cost - new_cost;
+          state = trial;
+          cost = problem.BuildNormal(state, &normal);
+          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+          nu = 2.0;
+          accepted = true;
+          summary.iterations = it + 1;
+          if (decrease <= options.function_tolerance * cost || cost <= 1e-30) {
+            summary.termination = RefineTermination::kFunctionTolerance;
+          }
+        } else {
+          lambda *= nu;
+          nu *= 2.0;
+          if (lambda > 1e16) break;
+        }
+      }
+      if (!accepted) {
+        if (summary.termination != RefineTermination::kParameterTolerance) {
+          summary.termination = RefineTermination::kNoProgress;
+        }
+        break;
+      }
+      if (summary.termination == RefineTermination::kFunctionTolerance) break;
+    }
+  }
+  // Positive lengths: a negative length is the same link turned by pi.
+  for (int k = 0; k < K; ++k) {
+    if (state.global[2 + k] < 0.0) {
+      state.global[2 + k] = -state.global[2 + k];
+      for (int f = 0; f < F; ++f) state.local[f][2 + k] += M_PI;
+    }
+  }
+  P::ToModel(state, model);
+  summary.final_cost = cost;
+  const int points = (K + 1) * F;
+  summary.initial_rms_px =
+      points > 0 ? std::sqrt(2.0 * summary.initial_cost / points) : 0.0;
+  summary.final_rms_px = points > 0 ? std::sqrt(2.0 * cost / points) : 0.0;
+  const int redundancy = summary.num_residuals - summary.num_parameters;
+  if (redundancy > 0 && std::isfinite(cost)) {
+    problem.BuildNormal(state, &normal);
+    const double sigma2 = 2.0 * cost / redundancy;
+    summary.plane_covariance = problem.PlaneCovariance(normal) * sigma2;
+    summary.normal_sd_deg = NormalSdDeg(model->plane, summary.plane_covariance);
+  } else {
+    summary.plane_covariance = Eigen::Matrix2d::Constant(NAN);
+    summary.normal_sd_deg = NAN;
+  }
+  return summary;
+}
+
+template <int K>
+bool Residuals(const ChainPixels& observed, const Camera& camera,
+               const ChainModel& model, Eigen::VectorXd* residuals,
+               Eigen::MatrixXd* jacobian) {
+  using P = Problem<K>;
+  P problem(observed, camera, PlaneConstraint::kGeneral);
+  const typename P::State s = P::FromModel(model);
+  const int F = observed.num_frames();
+  residuals->resize(P::R * F);
+  if (jacobian) jacobian->setZero(P::R * F, P::G + P::L * F);
+  bool ok = true;
+  Eigen::Matrix<double, P::R, 1> r;
+  Eigen::Matrix<double, P::R, P::G> jg;
+  Eigen::Matrix<double, P::R, P::L> jl;
+  for (int f = 0; f < F; ++f) {
+    double uv[P::R];
+    ok = ok && PredictFrame<K, double>(s.global.data(), s.local[f].data(),
+                                       camera, uv) >= kMinDepth;
+    problem.FrameJacobian(s, f, &r, &jg, &jl);
+    residuals->segment<P::R>(P::R * f) = r;
+    if (jacobian) {
+      jacobian->block<P::R, P::G>(P::R * f, 0) = jg;
+      jacobian->block<P::R, P::L>(P::R * f, P::G + P::L * f) = jl;
+    }
+  }
+  return ok;
+}
+
+void CheckModel(const ChainPixels& observed, const ChainModel& model) {
+  const int k = model.num_links();
+  if (k < 1 || k > kMaxLinks) {
+    throw InputError("refinement supports chains of 1 to 3 links, not " +
+                     std::to_string(k));
+  }
+  if (observed.num_joints != k + 1 ||
+      observed.num_frames() != model.num_frames() ||
+      static_cast<int>(model.angles.size()) != k * model.num_frames()) {
+    throw std::invalid_argument("ChainModel and ChainPixels do not match");
+  }
+}
+
+}  // namespace
+
+void RefineOptions::Check() const {
+  if (max_iterations < 1) Bad("max_iterations", max_iterations, "must be >= 1");
+  if (!(function_tolerance >= 0.0)) {
+    Bad("function_tolerance", function_tolerance, "must be >= 0");
+  }
+  if (!(parameter_tolerance >= 0.0)) {
+    Bad("parameter_tolerance", parameter_tolerance, "must be >= 0");
+  }
+  if (!(gradient_tolerance >= 0.0)) {
+    Bad("gradient_tolerance", gradient_tolerance, "must be >= 0");
+  }
+  if (!(initial_lambda > 0.0) || !std::isfinite(initial_lambda)) {
+    Bad("initial_lambda", initial_lambda, "must be > 0");
+  }
+}
+
+const char* ToString(RefineTermination termination) {
+  switch (termination) {
+    case RefineTermination::kFunctionTolerance:
+      return "converged (cost)";
+    case RefineTermination::kParameterTolerance:
+      return "converged (step)";
+    case RefineTermination::kGradientTolerance:
+      return "converged (gradient)";
+    case RefineTermination::kMaxIterations:
+      return "iteration limit";
+    case RefineTermination::kNoProgress:
+      return "no progress";
+    case RefineTermination::kSkipped:
+      return "skipped";
+  }
+  return "?";
+}
+
+std::string RefineSummary::BriefReport() const {
+  std::ostringstream s;
+  s.precision(4);
+  s << "LM: " << iterations << " iterations, RMS " << initial_rms_px << " -> "
+    << final_rms_px << " px (" << num_residuals << " residuals, "
+    << num_parameters << " parameters, " << ToString(termination)
+    << "), normal sd " << normal_sd_deg << " deg";
+  return s.str();
+}
+
+PlaneFrame PlaneFrame::Of(const Plane& plane) {
+  PlaneFrame f;
+  const Eigen::Vector3d nu = plane.ScaledNormal();
+  f.origin = nu / nu.squaredNorm();
+  f.normal = nu.normalized();
+  f.e1 = Eigen::Vector3d(1.0, 0.0, -plane.nx).normalized();
+  f.e2 = f.normal.cross(f.e1);
+  return f;
+}
+
+Eigen::Vector2d PlaneFrame::InPlaneFromCamera(
+    const Eigen::Vector3d& camera) const {
+  const Eigen::Vector3d d = camera - origin;
+  return {d.dot(e1), d.dot(e2)};
+}
+
+Eigen::Vector3d PlaneFrame::CameraFromInPlane(
+    const Eigen::Vector2d& in_plane) const {
+  return origin + in_plane.x() * e1 + in_plane.y() * e2;
+}
+
+std::vector<Eigen::Vector3d> ChainModel::Points(int frame) const {
+  const PlaneFrame pf = PlaneFrame::Of(plane);
+  const int k = num_links();
+  std::vector<Eigen::Vector3d> points(k + 1);
+  Eigen::Vector2d p = origin[frame];
+  points[0] = pf.CameraFromInPlane(p);
+  for (int i = 0; i < k; ++i) {
+    const double a = angles[static_cast<size_t>(frame) * k + i];
+    p += lengths[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
+    points[i + 1] = pf.CameraFromInPlane(p);
+  }
+  return points;
+}
+
+bool InitialChainModel(const ChainRays& rays, const Plane& plane,
+                       ChainModel* model) {
+  const int k = rays.num_links();
+  const int F = rays.num_frames();
+  if (k < 1) return false;
+  const PlaneFrame pf = PlaneFrame::Of(plane);
+  model->plane = plane;
+  model->lengths.assign(k, 0.0);
+  model->origin.resize(F);
+  model->angles.resize(static_cast<size_t>(F) * k);
+  std::vector<Eigen::Vector2d> in_plane(k + 1);
+  Eigen::Vector3d x;
+  for (int f = 0; f < F; ++f) {
+    for (int j = 0; j <= k; ++j) {
+      // No angle limit here: the GA already rejected edge-on planes.
+      if (!IntersectRayPlane(plane, rays.ray(f, j), &x, 0.0)) return false;
+      in_plane[j] = pf.InPlaneFromCamera(x);
+    }
+    model->origin[f] = in_plane[0];
+    for (int i = 0; i < k; ++i) {
+      const Eigen::Vector2d d = in_plane[i + 1] - in_plane[i];
+      model->angles[static_cast<size_t>(f) * k + i] = std::atan2(d.y(), d.x());
+      model->lengths[i] += d.norm() / F;
+    }
+  }
+  return true;
+}
+
+RefineSummary RefineChain(const ChainPixels& observed, const Camera& camera,
+                          PlaneConstraint constraint,
+                          const RefineOptions& options, ChainModel* model) {
+  options.Check();
+  CheckModel(observed, *model);
+  switch (model->num_links()) {
+    case 1:
+      return Refine<1>(observed, camera, constraint, options, model);
+    case 2:
+      return Refine<2>(observed, camera, constraint, options, model);
+    default:
+      return Refine<3>(observed, camera, constraint, options, model);
+  }
+}
+
+Eigen::VectorXd ChainParameters(const ChainModel& model) {
+  const int k = model.num_links(), F = model.num_frames();
+  Eigen::VectorXd p(2 + k + F * (2 + k));
+  p[0] = model.plane.nx;
+  p[1] = model.plane.ny;
+  for (int i = 0; i < k; ++i) p[2 + i] = model.lengths[i];
+  for (int f = 0; f < F; ++f) {
+    const int o = 2 + k + f * (2 + k);
+    p[o] = model.origin[f].x();
+    p[o + 1] = model.origin[f].y();
+    for (int i = 0; i < k; ++i) p[o + 2 + i] = model.angles[f * k + i];
+  }
+  return p;
+}
+
+void SetChainParameters(const Eigen::VectorXd& p, ChainModel* model) {
+  const int k = model->num_links(), F = model->num_frames();
+  model->plane = {p[0], p[1]};
+  for (int i = 0; i < k; ++i) model->lengths[i] = p[2 + i];
+  for (int f = 0; f < F; ++f) {
+    const int o = 2 + k + f * (2 + k);
+    model->origin[f] = {p[o], p[o + 1]};
+    for (int i = 0; i < k; ++i) model->angles[f * k + i] = p[o + 2 + i];
+  }
+}
+
+bool ChainResiduals(const ChainPixels& observed, const Camera& camera,
+                    const ChainModel& model, Eigen::VectorXd* residuals,
+                    Eigen::MatrixXd* jacobian) {
+  CheckModel(observed, model);
+  switch (model.num_links()) {
+    case 1:
+      return Residuals<1>(observed, camera, model, residuals, jacobian);
+    case 2:
+      return Residuals<2>(observed, camera, model, residuals, jacobian);
+    default:
+      return Residuals<3>(observed, camera, model, residuals, jacobian);
+  }
+}
+
+}  // namespace coplanar

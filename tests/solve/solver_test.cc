@@ -1,0 +1,381 @@
+#include "coplanar/solve/solver.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "coplanar/core/csv.h"
+#include "coplanar/core/error.h"
+#include "solve/synthetic_leg.h"
+#include "test_util.h"
+
+namespace coplanar {
+namespace {
+
+constexpr double kNoiseFreeTol = testing::kNoiseFreeRelTol;  // relative
+constexpr double kNoisyMedianNormalTolDeg = 1.0;
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+SolveOptions AllFrames(LegModel model = LegModel::kTwoLink) {
+  SolveOptions o;
+  o.model = model;
+  o.window_mode = WindowMode::kAll;
+  return o;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Appends `b`'s frames after `a`'s (the same leg and joints).
+Tracks2D Concatenate(const Tracks2D& a, const Tracks2D& b) {
+  Tracks2D t = a;
+  for (int i = 0; i < b.num_frames(); ++i) {
+    const int row = t.AddFrame(a.num_frames() + i, (a.num_frames() + i) / 30.0);
+    for (MarkerTrack& m : t.markers) {
+      const MarkerTrack* src = b.Find(m.leg, m.joint);
+      m.pixel[row] = src->pixel[i];
+      m.status[row] = src->status[i];
+    }
+  }
+  return t;
+}
+
+TEST(Solver, RecoversNoiseFreeTwoLinkLeg) {
+  testing::SyntheticLegOptions o;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  SolveOptions options = AllFrames();
+  options.known_thigh_length_m = o.thigh_m;
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, options);
+  ASSERT_EQ(r.windows.size(), 1u);
+  const WindowSolution& w = r.windows[0];
+  EXPECT_LT(AngleBetweenDeg(w.normal, leg.normal) / kDegPerRad, kNoiseFreeTol);
+  ASSERT_EQ(w.link_lengths.size(), 2u);
+  EXPECT_NEAR(w.link_lengths[0] / o.thigh_m, 1.0, kNoiseFreeTol);
+  EXPECT_NEAR(w.link_lengths[1] / o.shank_m, 1.0, kNoiseFreeTol);
+  EXPECT_EQ(r.trajectories.unit, "m");
+  const JointTrajectory* waist = r.trajectories.Find("right", "waist");
+  const JointTrajectory* ankle = r.trajectories.Find("right", "ankle");
+  ASSERT_TRUE(waist && ankle);
+  for (int f = 0; f < o.frames; ++f) {
+    EXPECT_LT((waist->camera[f] - leg.waist[f]).norm() / o.thigh_m,
+              kNoiseFreeTol);
+    EXPECT_LT((ankle->camera[f] - leg.ankle[f]).norm() / o.thigh_m,
+              kNoiseFreeTol);
+    EXPECT_EQ(waist->source[f], PointSource::kMeasured);
+    EXPECT_EQ(waist->window[f], 0);
+  }
+  EXPECT_NEAR(w.normal.dot(waist->camera[3]), w.d, kNoiseFreeTol * w.d);
+  EXPECT_LT(w.rms_px, 1e-6);
+}
+
+TEST(Solver, RecoversNoiseFreeSingleLinksAndReconcilesTheKnee) {
+  testing::SyntheticLegOptions o;
+  o.yaw_deg = -25.0;
+  o.pitch_deg = 6.0;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  SolveOptions options = AllFrames(LegModel::kSingleLink);
+  options.known_thigh_length_m = o.thigh_m;
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, options);
+  ASSERT_EQ(r.windows.size(), 2u);  // thigh and shank planes
+  EXPECT_EQ(r.windows[0].chain, "waist-knee");
+  EXPECT_EQ(r.windows[1].chain, "knee-ankle");
+  for (const WindowSolution& w : r.windows) {
+    EXPECT_LT(AngleBetweenDeg(w.normal, leg.normal) / kDegPerRad,
+              kNoiseFreeTol);
+  }
+  EXPECT_NEAR(r.windows[1].link_lengths[0] / o.shank_m, 1.0, kNoiseFreeTol);
+  const JointTrajectory* ankle = r.trajectories.Find("right", "ankle");
+  const JointTrajectory* knee = r.trajectories.Find("right", "knee");
+  for (int f = 0; f < o.frames; ++f) {
+    EXPECT_LT((ankle->camera[f] - leg.ankle[f]).norm() / o.thigh_m,
+              kNoiseFreeTol);
+    EXPECT_LT((knee->camera[f] - leg.knee[f]).norm() / o.thigh_m,
+              kNoiseFreeTol);
+    EXPECT_EQ(knee->window[f], 0);  // the knee is the thigh's
+    EXPECT_EQ(ankle->window[f], 1);
+  }
+}
+
+TEST(Solver, NoisyTwoLinkNormalWithinOneDegreeAndBeatsSingleLink) {
+  // 0.5 px noise, 1280x720, f = 1000 px, leg 4 m away walking at 30 deg to
+  // the image plane, 30 frames.
+  constexpr int kSeeds = 30;
+  std::vector<double> two, single;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    testing::SyntheticLegOptions o;
+    o.noise_px = 0.5;
+    o.seed = seed;
+    o.phase = 0.2 * seed;
+    const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+    SolveOptions options = AllFrames();
+    options.seed = seed;
+    const SolveResult r2 = SolveTracks(leg.tracks, o.camera, options);
+    two.push_back(AngleBetweenDeg(r2.windows[0].normal, leg.normal));
+    options.model = LegModel::kSingleLink;
+    const SolveResult r1 = SolveTracks(leg.tracks, o.camera, options);
+    for (const WindowSolution& w : r1.windows) {
+      single.push_back(AngleBetweenDeg(w.normal, leg.normal));
+    }
+  }
+  const double median_two = Median(two), median_single = Median(single);
+  std::printf("normal error median: two-link %.3f deg, single-link %.3f deg\n",
+              median_two, median_single);
+  EXPECT_LE(median_two, kNoisyMedianNormalTolDeg);
+  EXPECT_LT(median_two, median_single);
+}
+
+TEST(Solver, WeakPerspectiveKeepsTheMirrorAsSecondMinimum) {
+  // A telephoto view (f = 10000 px, 40 m away): perspective barely tells
+  // the plane from its mirror (-nx, -ny).
+  testing::SyntheticLegOptions o;
+  o.camera = Camera::FromFocal(1280, 720, 10000.0);
+  o.depth_m = 40.0;
+  o.noise_px = 0.5;
+  o.seed = 3;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, AllFrames());
+  const WindowSolution& w = r.windows[0];
+  ASSERT_TRUE(w.alternative_normal.allFinite());
+  EXPECT_TRUE(std::isfinite(w.ambiguity_margin));
+  EXPECT_GT(w.ambiguity_margin, 1.0);  // one window: chosen by cost
+  const Plane chosen = Plane::FromNormal(w.normal);
+  EXPECT_LT(AngleBetweenDeg(w.alternative_normal, chosen.Mirror().UnitNormal()),
+            10.0);
+  EXPECT_LT(AngleBetweenDeg(w.normal, leg.normal), 5.0);
+}
+
+TEST(Solver, AutoWindowsFollowATurnWithOneScale) {
+  testing::SyntheticLegOptions a;
+  a.frames = 40;
+  a.yaw_deg = 20.0;
+  a.noise_px = 0.5;
+  a.seed = 5;
+  testing::SyntheticLegOptions b = a;
+  b.yaw_deg = 50.0;
+  b.seed = 6;
+  b.phase = 1.0;
+  const testing::SyntheticLeg la = testing::MakeSyntheticLeg(a);
+  const testing::SyntheticLeg lb = testing::MakeSyntheticLeg(b);
+  const Tracks2D tracks = Concatenate(la.tracks, lb.tracks);
+  SolveOptions options;  // auto windows
+  const SolveResult r = SolveTracks(tracks, a.camera, options);
+  ASSERT_GE(r.windows.size(), 2u);
+  for (const WindowSolution& w : r.windows) {
+    // No window mixes the two planes by more than a step.
+    const bool first = w.last_frame < 40 + options.window.step_frames;
+    const bool second = w.first_frame >= 40 - options.window.step_frames;
+    EXPECT_TRUE(first || second) << w.first_frame << "-" << w.last_frame;
+    const Eigen::Vector3d& truth = w.first_frame >= 40 ? lb.normal : la.normal;
+    EXPECT_LT(AngleBetweenDeg(w.normal, truth), 3.0);
+    // One scale: the thigh is 1 in every window (within the noise).
+    EXPECT_NEAR(w.link_lengths[0], 1.0, 0.02);
+    EXPECT_NEAR(w.link_lengths[1] / w.link_lengths[0], a.shank_m / a.thigh_m,
+                0.03);
+  }
+  // Every frame got a point from some window.
+  const JointTrajectory* knee = r.trajectories.Find("right", "knee");
+  for (int f = 0; f < tracks.num_frames(); ++f) {
+    EXPECT_TRUE(knee->camera[f].allFinite()) << f;
+    EXPECT_GE(knee->window[f], 0);
+  }
+}
+
+TEST(Solver, MarkerStatusDecidesPointSource) {
+  testing::SyntheticLegOptions o;
+  testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  MarkerTrack* ankle = leg.tracks.Find("right", "ankle");
+  ankle->status[5] = MarkerStatus::kPredicted;  // pixel kept
+  ankle->status[7] = MarkerStatus::kLost;
+  ankle->pixel[7] = {NAN, NAN};
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, AllFrames());
+  const WindowSolution& w = r.windows[0];
+  EXPECT_EQ(w.num_frames, o.frames - 2);  // frames 5 and 7 are not fitted
+  const JointTrajectory* a = r.trajectories.Find("right", "ankle");
+  const JointTrajectory* k = r.trajectories.Find("right", "knee");
+  EXPECT_EQ(a->source[5], PointSource::kModel);
+  EXPECT_TRUE(a->camera[5].allFinite());
+  EXPECT_NEAR(w.normal.dot(a->camera[5]), w.d, 1e-9 * w.d);  // on the plane
+  EXPECT_EQ(a->source[7], PointSource::kMissing);
+  EXPECT_FALSE(a->camera[7].allFinite());
+  EXPECT_EQ(k->source[5], PointSource::kMeasured);
+  EXPECT_EQ(k->source[7], PointSource::kMeasured);
+  EXPECT_EQ(a->source[6], PointSource::kMeasured);
+}
+
+TEST(Solver, TwoLegsGetEquallyLongThighs) {
+  testing::SyntheticLegOptions right;
+  right.noise_px = 0.3;
+  testing::SyntheticLegOptions left = right;
+  left.leg = "left";
+  left.depth_m = 4.3;
+  left.phase = M_PI;
+  left.seed = 2;
+  const testing::SyntheticLeg r_leg = testing::MakeSyntheticLeg(right);
+  const testing::SyntheticLeg l_leg = testing::MakeSyntheticLeg(left);
+  Tracks2D tracks = r_leg.tracks;
+  for (const MarkerTrack& m : l_leg.tracks.markers) tracks.markers.push_back(m);
+  const SolveResult r = SolveTracks(tracks, right.camera, AllFrames());
+  ASSERT_EQ(r.windows.size(), 2u);
+  EXPECT_EQ(r.windows[0].leg, "right");
+  EXPECT_EQ(r.windows[1].leg, "left");
+  EXPECT_NEAR(r.windows[0].link_lengths[0], 1.0, 1e-9);
+  EXPECT_NEAR(r.windows[1].link_lengths[0], 1.0, 1e-9);
+  EXPECT_EQ(r.trajectories.unit, "thigh");
+  EXPECT_EQ(r.windows[1].window, 1);
+  EXPECT_EQ(r.trajectories.Find("left", "ankle")->window[0], 1);
+}
+
+TEST(Solver, SpecialPlanesRecoverNoiseFreeLegs) {
+  testing::SyntheticLegOptions o;
+  o.yaw_deg = 0.0;
+  const testing::SyntheticLeg side = testing::MakeSyntheticLeg(o);
+  SolveOptions options = AllFrames();
+  options.constraint = PlaneConstraint::kFrontoParallel;
+  SolveResult r = SolveTracks(side.tracks, o.camera, options);
+  EXPECT_EQ(r.windows[0].normal, Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(r.windows[0].genetic.termination, GeneticTermination::kNoGenes);
+  EXPECT_LT(r.windows[0].rms_px, 1e-6);
+
+  o.yaw_deg = 35.0;
+  const testing::SyntheticLeg turned = testing::MakeSyntheticLeg(o);
+  options.constraint = PlaneConstraint::kParallelToY;
+  r = SolveTracks(turned.tracks, o.camera, options);
+  EXPECT_EQ(r.windows[0].normal.y(), 0.0);
+  EXPECT_LT(AngleBetweenDeg(r.windows[0].normal, turned.normal) / kDegPerRad,
+            kNoiseFreeTol);
+}
+
+TEST(Solver, SameSeedGivesTheSameResult) {
+  testing::SyntheticLegOptions o;
+  o.noise_px = 0.5;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  const SolveResult a = SolveTracks(leg.tracks, o.camera, AllFrames());
+  const SolveResult b = SolveTracks(leg.tracks, o.camera, AllFrames());
+  EXPECT_EQ(a.windows[0].normal, b.windows[0].normal);
+  EXPECT_EQ(a.windows[0].genetic.evaluations, b.windows[0].genetic.evaluations);
+}
+
+TEST(Solver, TooFewFramesIsAnInputErrorNamingTheNeed) {
+  testing::SyntheticLegOptions o;
+  o.frames = 3;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  try {
+    SolveTracks(leg.tracks, o.camera, AllFrames(LegModel::kSingleLink));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("3 frames"), std::string::npos) << m;
+    EXPECT_NE(m.find("at least 4"), std::string::npos) << m;
+  }
+  // Two links need only 3.
+  EXPECT_NO_THROW(SolveTracks(leg.tracks, o.camera, AllFrames()));
+}
+
+TEST(Solver, LegWithTooFewFramesIsLeftMissingBesideASolvableOne) {
+  testing::SyntheticLegOptions o;
+  const testing::SyntheticLeg right = testing::MakeSyntheticLeg(o);
+  o.leg = "left";
+  testing::SyntheticLeg left = testing::MakeSyntheticLeg(o);
+  for (MarkerTrack& m : left.tracks.markers) {
+    for (int f = 2; f < o.frames; ++f) {
+      m.status[f] = MarkerStatus::kLost;
+      m.pixel[f] = {NAN, NAN};
+    }
+  }
+  Tracks2D tracks = right.tracks;
+  for (const MarkerTrack& m : left.tracks.markers) tracks.markers.push_back(m);
+  const SolveResult r = SolveTracks(tracks, o.camera, AllFrames());
+  ASSERT_EQ(r.windows.size(), 1u);
+  EXPECT_EQ(r.windows[0].leg, "right");
+  const JointTrajectory* knee = r.trajectories.Find("left", "knee");
+  ASSERT_TRUE(knee);
+  EXPECT_EQ(knee->source[0], PointSource::kMissing);
+}
+
+TEST(Solver, MissingJointsAreAnInputErrorListingWhatIsThere) {
+  testing::SyntheticLegOptions o;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  SolveOptions options = AllFrames();
+  options.links = {{"hip", "knee"}, {"knee", "ankle"}};
+  try {
+    SolveTracks(leg.tracks, o.camera, options);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("hip-knee"), std::string::npos) << m;
+    EXPECT_NE(m.find("right: waist,knee,ankle"), std::string::npos) << m;
+  }
+}
+
+TEST(SolveOptions, CheckNamesTheBadFieldAndValue) {
+  auto message = [](const SolveOptions& o) {
+    try {
+      o.Check();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  SolveOptions o;
+  o.model = LegModel::kPerFramePlane;
+  EXPECT_NE(message(o).find("model = per-frame-plane"), std::string::npos);
+  o = SolveOptions();
+  o.links = {{"waist", "knee"}, {"ankle", "toe"}};
+  EXPECT_NE(message(o).find("links = waist-knee,ankle-toe"), std::string::npos);
+  o.model = LegModel::kSingleLink;  // separate links need no chain
+  EXPECT_EQ(message(o), "");
+  o = SolveOptions();
+  o.beta = 0;
+  EXPECT_NE(message(o).find("beta = 0"), std::string::npos);
+  o = SolveOptions();
+  o.genetic.population_size = 1;
+  EXPECT_NE(message(o).find("population_size = 1"), std::string::npos);
+  o = SolveOptions();
+  o.known_thigh_length_m = -0.4;
+  EXPECT_NE(message(o).find("known_thigh_length_m = -0.4"), std::string::npos);
+  EXPECT_EQ(message(SolveOptions()), "");
+}
+
+TEST(Solver, LinksParseAndFormat) {
+  const auto links = ParseLinks("waist-knee,knee-ankle");
+  ASSERT_EQ(links.size(), 2u);
+  EXPECT_EQ(links[1].first, "knee");
+  EXPECT_EQ(links[1].second, "ankle");
+  EXPECT_EQ(FormatLinks(links), "waist-knee,knee-ankle");
+  EXPECT_THROW(ParseLinks("waist"), InputError);
+  EXPECT_THROW(ParseLinks("a-b-c"), InputError);
+  EXPECT_THROW(ParseLinks("a-a"), InputError);
+  EXPECT_THROW(ParseLinks(""), InputError);
+}
+
+TEST(Solver, PlanesCsvFollowsTheContract) {
+  testing::SyntheticLegOptions o;
+  o.noise_px = 0.5;
+  testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  for (int i = 0; i < leg.tracks.num_frames(); ++i) leg.tracks.frame[i] += 100;
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, AllFrames());
+  testing::TempDir dir("planes");
+  WritePlanesCsv(dir / "planes.csv", r.windows);
+  CsvReader csv(dir / "planes.csv",
+                {"leg", "window", "first_frame", "last_frame", "nx", "ny", "nz",
+                 "d", "rms_px", "normal_sd_deg"});
+  ASSERT_TRUE(csv.Next());
+  EXPECT_EQ(csv.Text("leg"), "right");
+  EXPECT_EQ(csv.Integer("first_frame"), 100);  // frame numbers, not rows
+  EXPECT_EQ(csv.Integer("last_frame"), 100 + o.frames - 1);
+  const Eigen::Vector3d n(csv.Number("nx"), csv.Number("ny"), csv.Number("nz"));
+  EXPECT_NEAR(n.norm(), 1.0, 1e-9);
+  EXPECT_GT(csv.Number("d"), 0.0);
+  EXPECT_GT(csv.Number("normal_sd_deg"), 0.0);
+  EXPECT_FALSE(csv.Next());
+  const std::string report = r.BriefReport();
+  EXPECT_NE(report.find("right w0"), std::string::npos) << report;
+  EXPECT_NE(report.find("GA:"), std::string::npos) << report;
+  EXPECT_NE(report.find("LM:"), std::string::npos) << report;
+}
+
+}  // namespace
+}  // namespace coplanar
