@@ -1,0 +1,153 @@
+// coplanar synth --out DIR [options]: a synthetic walking clip with truth.
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "command.h"
+#include "coplanar/core/error.h"
+#include "coplanar/core/markers.h"
+#include "coplanar/core/progress.h"
+#include "coplanar/synth/synth.h"
+
+namespace coplanar::cli {
+namespace {
+
+std::array<double, 5> ParseDistortion(const std::string& text) {
+  std::array<double, 5> d = {0, 0, 0, 0, 0};
+  std::stringstream s(text);
+  std::string item;
+  int i = 0;
+  while (std::getline(s, item, ',')) {
+    if (i >= 5)
+      throw InputError("--distortion: at most 5 values k1,k2,p1,p2,k3");
+    char* end = nullptr;
+    d[i] = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0') {
+      throw InputError("--distortion: '" + item + "' is not a number");
+    }
+    ++i;
+  }
+  return d;
+}
+
+int RunSynth(int argc, char** argv) {
+  SynthOptions o;
+  std::string out, distortion, markers_file, motion_file;
+  double k1 = 0;
+  bool quiet = false, keep_size = false;
+  unsigned long long seed = o.seed;
+  ArgParser p("synth",
+              "Render a synthetic clip of a walker with leg markers, seen by "
+              "one pinhole camera, and write clip.mp4, camera.yml, "
+              "markers.yml, truth.csv (metres, camera frame) and truth2d.csv "
+              "(distorted pixels) into --out.");
+  p.AddOption("out", &out, "output folder (required)");
+  p.AddOption("width", &o.width, "image width, pixels (even)");
+  p.AddOption("height", &o.height, "image height, pixels (even)");
+  p.AddOption("focal", &o.focal_px, "focal length, pixels; 0 = 0.78 x width");
+  p.AddOption("principal-x", &o.principal_x_px,
+              "principal point x, pixels; < 0 = centre");
+  p.AddOption("principal-y", &o.principal_y_px,
+              "principal point y, pixels; < 0 = centre");
+  p.AddOption("k1", &k1, "radial distortion k1 (shortcut for --distortion)");
+  p.AddOption("distortion", &distortion, "OpenCV distortion k1,k2,p1,p2,k3");
+  p.AddOption("camera-height", &o.camera_height_m,
+              "camera above the floor, metres");
+  p.AddOption("camera-pitch", &o.camera_pitch_deg, "camera tilt down, degrees");
+  p.AddOption("direction", &o.walk_direction_deg,
+              "walking direction vs the image plane, degrees (0 = side view "
+              "left to right, + = away from the camera, 180 = right to left)");
+  p.AddOption("distance", &o.distance_m, "walker's depth at mid-clip, metres");
+  p.AddOption("lateral-offset", &o.lateral_offset_m,
+              "walker's x at mid-clip, metres");
+  p.AddOption("thigh-length", &o.thigh_length_m,
+              "hip to knee, metres (also the scale of --motion)");
+  p.AddOption("shank-length", &o.shank_length_m, "knee to ankle, metres");
+  p.AddOption("hip-width", &o.hip_width_m, "between hip joint centres, metres");
+  p.AddOption("cadence", &o.gait.cadence_steps_per_min, "steps per minute");
+  p.AddOption("speed", &o.gait.speed_m_s, "walking speed, m/s");
+  p.AddOption("stride", &o.gait.stride_m,
+              "stride length, metres; > 0 overrides --speed");
+  p.AddOption("hip-range", &o.gait.hip_flexion_range_deg,
+              "hip flexion range, degrees");
+  p.AddOption("knee-peak", &o.gait.knee_flexion_peak_deg,
+              "peak knee flexion in swing, degrees");
+  p.AddOption("pelvis-rotation", &o.gait.pelvis_rotation_deg,
+              "pelvis rotation amplitude, degrees");
+  p.AddOption("pelvis-obliquity", &o.gait.pelvis_obliquity_deg,
+              "pelvis obliquity amplitude, degrees");
+  p.AddOption("hip-adduction", &o.gait.hip_adduction_deg,
+              "hip ab/adduction amplitude, degrees");
+  p.AddOption("phase", &o.gait.phase,
+              "right leg's gait phase at frame 0, cycles");
+  p.AddOption("motion", &motion_file,
+              "recorded motion (.trc or .c3d) instead of the parametric gait");
+  p.AddOption("motion-start", &o.mocap.start_s,
+              "skip this much of the recording, seconds");
+  p.AddOption("right-waist", &o.mocap.right_waist,
+              "marker name for the right waist (default: hip centre from "
+              "pelvis markers)");
+  p.AddOption("right-knee", &o.mocap.right_knee,
+              "marker name for the right knee (default: R.Knee/RKNE ...)");
+  p.AddOption("right-ankle", &o.mocap.right_ankle,
+              "marker name for the right ankle (default: R.Ankle/RANK ...)");
+  p.AddOption("left-waist", &o.mocap.left_waist,
+              "marker name for the left waist");
+  p.AddOption("left-knee", &o.mocap.left_knee, "marker name for the left knee");
+  p.AddOption("left-ankle", &o.mocap.left_ankle,
+              "marker name for the left ankle");
+  p.AddFlag("keep-size", &keep_size,
+            "keep the recorded motion's size (do not scale to --thigh-length)");
+  p.AddOption("frames", &o.frames, "number of frames");
+  p.AddOption("duration", &o.duration_s, "seconds; > 0 overrides --frames");
+  p.AddOption("fps", &o.fps, "frames per second");
+  p.AddOption("markers", &markers_file,
+              "marker-set YAML (colours); default: right green, left magenta");
+  p.AddOption("marker-radius", &o.marker_radius_m, "marker radius, metres");
+  p.AddOption("seed", &seed, "random seed (same seed, same clip)");
+  p.AddOption("noise", &o.noise_sigma, "sensor noise sigma, grey levels");
+  p.AddOption("blur", &o.blur_sigma_px, "lens blur sigma, pixels");
+  p.AddOption("brightness", &o.brightness, "light level (1 = nominal)");
+  p.AddOption("light-gradient", &o.light_gradient,
+              "light fall-off across the image, 0..0.9");
+  p.AddOption("flicker", &o.flicker, "per-frame light variation, fraction");
+  p.AddOption("texture", &o.texture, "background texture contrast, 0 = flat");
+  p.AddOption(
+      "clutter", &o.clutter,
+      "marker-coloured distractors: poster,shirt,floor,sticker | all | none");
+  p.AddOption("crf", &o.crf, "H.264 CRF of clip.mp4 (0 = lossless)");
+  p.AddOption("preset", &o.preset, "x264 preset");
+  p.AddFlag("quiet", &quiet, "no progress output");
+  if (!p.Parse(argc, argv)) return kExitOk;
+  SetQuiet(quiet);
+  if (out.empty())
+    throw InputError("--out DIR is required (see coplanar synth --help)");
+  if (p.Given("distortion")) o.distortion = ParseDistortion(distortion);
+  if (p.Given("k1")) o.distortion[0] = k1;
+  if (!markers_file.empty()) o.markers = MarkerSet::Load(markers_file);
+  if (!motion_file.empty()) {
+    o.motion = MotionSource::kMocap;
+    o.mocap.path = motion_file;
+    if (!p.Given("frames") && !p.Given("duration"))
+      o.frames = 0;  // all of the recording
+  }
+  o.mocap.scale_to_thigh = !keep_size;
+  o.seed = seed;
+  const SynthClipSummary s = WriteSynthClip(o, out);
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "synth: %d frames %dx%d (%s) in %.2f s: render %.0f fps, "
+                "encode %.0f fps -> %s",
+                s.frames, o.width, o.height, s.encoder.c_str(),
+                s.render_s + s.encode_s, s.frames / std::max(s.render_s, 1e-9),
+                s.frames / std::max(s.encode_s, 1e-9), out.c_str());
+  Info(line);
+  return kExitOk;
+}
+
+}  // namespace
+
+COPLANAR_COMMAND("synth", "render a synthetic walking clip with 3D/2D truth",
+                 RunSynth);
+
+}  // namespace coplanar::cli

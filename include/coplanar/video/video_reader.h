@@ -1,0 +1,57 @@
+#pragma once
+// Streaming video decoding on libavformat/libavcodec/libswscale: any
+// container and codec the system's FFmpeg decodes, one BGR frame at a time
+// (memory does not grow with the clip's length).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace coplanar {
+
+struct VideoReaderOptions {
+  int threads = 0;             // decoder threads; 0 = FFmpeg's automatic choice
+  bool apply_rotation = true;  // honour the display-matrix (rotation) metadata
+};
+
+struct VideoFrame {
+  cv::Mat bgr;        // 8-bit BGR, width() x height() (rotated when applied)
+  int index = -1;     // 0-based decode order index of the frame
+  double time_s = 0;  // presentation time, seconds from the stream's start
+};
+
+class VideoReader {
+ public:
+  // Opens the first (best) video stream of `path`. Throws InputError
+  // "PATH: problem" when the file is missing, empty, not a video, or has no
+  // decoder.
+  explicit VideoReader(const std::string& path,
+                       const VideoReaderOptions& options = {});
+  ~VideoReader();
+  VideoReader(const VideoReader&) = delete;
+  VideoReader& operator=(const VideoReader&) = delete;
+  VideoReader(VideoReader&&) noexcept;
+  VideoReader& operator=(VideoReader&&) noexcept;
+
+  // Decodes the next frame into `frame`; false at the end of the stream.
+  // frame->bgr's buffer is reused when it is not shared with another Mat.
+  // Corrupt packets are skipped with a warning; a read error, or a file
+  // that ends before any frame decodes, throws InputError naming the file.
+  bool Read(VideoFrame* frame);
+
+  int width() const;          // pixels, after rotation
+  int height() const;         // pixels, after rotation
+  double fps() const;         // average frame rate; 0 when unknown
+  long frame_count() const;   // from the container; estimate, -1 if unknown
+  double duration_s() const;  // container duration; 0 when unknown
+  int rotation_deg() const;   // clockwise rotation applied (0/90/180/270)
+  std::string codec_name() const;  // e.g. "h264", "vp9"
+  int frames_read() const;         // frames returned by Read() so far
+  int decode_errors() const;       // packets the decoder rejected so far
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coplanar

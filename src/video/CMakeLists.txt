@@ -1,0 +1,3 @@
+coplanar_add_module(video
+  SOURCES video_reader.cc video_writer.cc
+  DEPS coplanar_core PkgConfig::FFMPEG opencv_core opencv_imgproc)

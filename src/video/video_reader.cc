@@ -1,0 +1,377 @@
+#include "coplanar/video/video_reader.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
+#include <vector>
+
+#include "coplanar/core/error.h"
+#include "coplanar/core/progress.h"
+#include "ffmpeg_util.h"
+
+extern "C" {
+#include <libavutil/display.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/pixdesc.h>
+}
+
+namespace coplanar {
+
+namespace ffmpeg {
+void QuietLog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* env = std::getenv("COPLANAR_FFMPEG_LOG");
+    av_log_set_level(env && *env && *env != '0' ? AV_LOG_INFO : AV_LOG_FATAL);
+  });
+}
+}  // namespace ffmpeg
+
+namespace {
+
+// Clockwise rotation in degrees (0, 90, 180, 270) that makes the stored
+// frames upright, from the stream's display matrix (as ffmpeg's autorotate).
+int StreamRotation(const AVStream* stream) {
+  const uint8_t* matrix = nullptr;
+#if LIBAVFORMAT_VERSION_MAJOR >= 61
+  const AVPacketSideData* sd = av_packet_side_data_get(
+      stream->codecpar->coded_side_data, stream->codecpar->nb_coded_side_data,
+      AV_PKT_DATA_DISPLAYMATRIX);
+  if (sd && sd->size >= 9 * sizeof(int32_t)) matrix = sd->data;
+#else
+  size_t size = 0;
+  matrix = av_stream_get_side_data(stream, AV_PKT_DATA_DISPLAYMATRIX, &size);
+  if (size < 9 * sizeof(int32_t)) matrix = nullptr;
+#endif
+  if (!matrix) return 0;
+  double angle =
+      av_display_rotation_get(reinterpret_cast<const int32_t*>(matrix));
+  if (std::isnan(angle)) return 0;
+  long theta = std::lround(-angle);
+  theta = ((theta % 360) + 360) % 360;
+  // Snap to the nearest quarter turn.
+  int quarter = static_cast<int>(std::lround(theta / 90.0)) % 4;
+  return quarter * 90;
+}
+
+}  // namespace
+
+struct VideoReader::Impl {
+  std::string path;
+  VideoReaderOptions options;
+  ffmpeg::InputFormatPtr format;
+  ffmpeg::CodecContextPtr codec;
+  ffmpeg::FramePtr frame;
+  ffmpeg::PacketPtr packet;
+  // One converter per horizontal band (fixed by the frame height, not the
+  // thread count, so the pixels are the same on every machine).
+  std::vector<ffmpeg::SwsPtr> sws;
+  std::vector<int> band_rows;  // first row of each band, plus the end
+  AVStream* stream = nullptr;
+  int stream_index = -1;
+  int coded_width = 0, coded_height = 0;
+  int rotation = 0;
+  double fps = 0.0;
+  long frame_count = -1;
+  bool exact_count = false;  // frame_count from the container's index
+  double duration_s = 0.0;
+  int64_t start_pts = AV_NOPTS_VALUE;
+  double last_time_s = -1.0;
+  int frames_read = 0;
+  int decode_errors = 0;
+  bool draining = false;
+  bool finished = false;
+  // sws state of the current context.
+  int sws_w = 0, sws_h = 0, sws_format = -1, sws_space = -1, sws_range = -1;
+  int chroma_shift_h = 1, planes = 3;
+  cv::Mat unrotated;  // conversion target when a rotation is applied
+
+  [[noreturn]] void Fail(const std::string& problem) const {
+    ThrowInputError(path, problem);
+  }
+
+  void Open() {
+    ffmpeg::QuietLog();
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) {
+      Fail(errno == ENOENT ? "no such file" : "cannot open file");
+    }
+    if (S_ISDIR(st.st_mode)) Fail("is a folder, not a video file");
+    if (st.st_size == 0) Fail("empty file (0 bytes), not a video");
+
+    AVFormatContext* raw = nullptr;
+    int r = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
+    if (r < 0) {
+      Fail(r == AVERROR_INVALIDDATA
+               ? "not a video FFmpeg can read (unknown format, or a corrupt or "
+                 "truncated file)"
+               : "cannot open video: " + ffmpeg::ErrorText(r));
+    }
+    format.reset(raw);
+    r = avformat_find_stream_info(format.get(), nullptr);
+    if (r < 0) {
+      Fail("cannot read stream information (corrupt or truncated file?): " +
+           ffmpeg::ErrorText(r));
+    }
+
+    const AVCodec* decoder = nullptr;
+    stream_index = av_find_best_stream(format.get(), AVMEDIA_TYPE_VIDEO, -1, -1,
+                                       &decoder, 0);
+    if (stream_index == AVERROR_STREAM_NOT_FOUND) Fail("no video stream");
+    if (stream_index < 0 || !decoder) {
+      Fail("no decoder for the video stream in this FFmpeg build");
+    }
+    stream = format->streams[stream_index];
+    for (unsigned i = 0; i < format->nb_streams; ++i) {
+      if (static_cast<int>(i) != stream_index) {
+        format->streams[i]->discard = AVDISCARD_ALL;
+      }
+    }
+    codec.reset(avcodec_alloc_context3(decoder));
+    if (!codec) Fail("out of memory allocating the decoder");
+    r = avcodec_parameters_to_context(codec.get(), stream->codecpar);
+    if (r < 0) Fail("bad codec parameters: " + ffmpeg::ErrorText(r));
+    codec->thread_count = options.threads;
+    codec->thread_type = FF_THREAD_FRAME | FF_THREAD_SLICE;
+    codec->pkt_timebase = stream->time_base;
+    r = avcodec_open2(codec.get(), decoder, nullptr);
+    if (r < 0) {
+      Fail(std::string("cannot open the ") + decoder->name +
+           " decoder: " + ffmpeg::ErrorText(r));
+    }
+    coded_width = codec->width;
+    coded_height = codec->height;
+    if (coded_width <= 0 || coded_height <= 0) {
+      Fail("video stream has no frame size (corrupt or truncated file)");
+    }
+    AVRational rate = av_guess_frame_rate(format.get(), stream, nullptr);
+    if (rate.num > 0 && rate.den > 0) fps = av_q2d(rate);
+    if (stream->duration != AV_NOPTS_VALUE && stream->duration > 0) {
+      duration_s = stream->duration * av_q2d(stream->time_base);
+    } else if (format->duration != AV_NOPTS_VALUE && format->duration > 0) {
+      duration_s = format->duration / static_cast<double>(AV_TIME_BASE);
+    }
+    if (stream->nb_frames > 0) {
+      frame_count = static_cast<long>(stream->nb_frames);
+      exact_count = true;
+    } else if (duration_s > 0 && fps > 0) {
+      frame_count = std::lround(duration_s * fps);
+    }
+    if (stream->start_time != AV_NOPTS_VALUE) start_pts = stream->start_time;
+    rotation = options.apply_rotation ? StreamRotation(stream) : 0;
+    frame = ffmpeg::AllocFrame();
+    packet = ffmpeg::AllocPacket();
+    if (!frame || !packet) Fail("out of memory allocating frames");
+  }
+
+  // Converts `frame` to BGR into `out` (not shared with other Mats).
+  void Convert(cv::Mat* out) {
+    const int w = frame->width, h = frame->height;
+    const int space = frame->colorspace;
+    const int range = frame->color_range == AVCOL_RANGE_JPEG ||
+                              frame->format == AV_PIX_FMT_YUVJ420P ||
+                              frame->format == AV_PIX_FMT_YUVJ422P ||
+                              frame->format == AV_PIX_FMT_YUVJ444P
+                          ? 1
+                          : 0;
+    if (sws.empty() || w != sws_w || h != sws_h ||
+        frame->format != sws_format || space != sws_space ||
+        range != sws_range) {
+      const AVPixFmtDescriptor* desc =
+          av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
+      const int align = desc ? 1 << desc->log2_chroma_h : 2;
+      // Bands of >= 96 rows, at most 16; a single band for odd layouts.
+      int bands = std::clamp(h / 96, 1, 16);
+      if (!desc ||
+          (desc->flags & (AV_PIX_FMT_FLAG_BITSTREAM | AV_PIX_FMT_FLAG_PAL)) ||
+          (desc->flags & AV_PIX_FMT_FLAG_HWACCEL)) {
+        bands = 1;
+      }
+      band_rows.assign(1, 0);
+      for (int b = 1; b < bands; ++b) {
+        band_rows.push_back((h * b / bands) / align * align);
+      }
+      band_rows.push_back(h);
+      sws.clear();
+      for (int b = 0; b < bands; ++b) {
+        const int rows = band_rows[b + 1] - band_rows[b];
+        SwsContext* ctx = sws_getContext(
+            w, rows, static_cast<AVPixelFormat>(frame->format), w, rows,
+            AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr, nullptr, nullptr);
+        if (!ctx) {
+          const char* name =
+              av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame->format));
+          Fail(std::string("cannot convert pixel format ") +
+               (name ? name : "unknown") + " to BGR");
+        }
+        int* inv_table = nullptr;
+        int* table = nullptr;
+        int src_range = 0, dst_range = 0, brightness = 0, contrast = 0,
+            saturation = 0;
+        if (sws_getColorspaceDetails(ctx, &inv_table, &src_range, &table,
+                                     &dst_range, &brightness, &contrast,
+                                     &saturation) >= 0) {
+          sws_setColorspaceDetails(ctx, sws_getCoefficients(space), range,
+                                   table, dst_range, brightness, contrast,
+                                   saturation);
+        }
+        sws.emplace_back(ctx);
+      }
+      sws_w = w, sws_h = h, sws_format = frame->format;
+      sws_space = space, sws_range = range;
+      chroma_shift_h = desc ? desc->log2_chroma_h : 1;
+      planes = desc ? av_pix_fmt_count_planes(
+                          static_cast<AVPixelFormat>(frame->format))
+                    : 1;
+    }
+    cv::Mat* target = rotation ? &unrotated : out;
+    if (target->u && target->u->refcount > 1) target->release();
+    target->create(h, w, CV_8UC3);
+    auto convert_band = [&](int b) {
+      const int y0 = band_rows[b], rows = band_rows[b + 1] - y0;
+      const uint8_t* src[4] = {nullptr, nullptr, nullptr, nullptr};
+      for (int p = 0; p < 4 && p < planes; ++p) {
+        const int shift = (p == 1 || p == 2) ? chroma_shift_h : 0;
+        src[p] = frame->data[p] +
+                 static_cast<ptrdiff_t>(y0 >> shift) * frame->linesize[p];
+      }
+      if (planes == 1 && frame->data[1]) src[1] = frame->data[1];  // palette
+      uint8_t* dst[4] = {target->ptr<uint8_t>(y0), nullptr, nullptr, nullptr};
+      int dst_stride[4] = {static_cast<int>(target->step[0]), 0, 0, 0};
+      sws_scale(sws[b].get(), src, frame->linesize, 0, rows, dst, dst_stride);
+    };
+    const int bands = static_cast<int>(sws.size());
+    if (bands == 1) {
+      convert_band(0);
+    } else {
+      cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+        for (int b = r.start; b < r.end; ++b) convert_band(b);
+      });
+    }
+    if (rotation) {
+      if (out->u && out->u->refcount > 1) out->release();
+      const int code = rotation == 90    ? cv::ROTATE_90_CLOCKWISE
+                       : rotation == 180 ? cv::ROTATE_180
+                                         : cv::ROTATE_90_COUNTERCLOCKWISE;
+      cv::rotate(unrotated, *out, code);
+    }
+  }
+
+  double FrameTime() {
+    int64_t pts = frame->best_effort_timestamp;
+    if (pts == AV_NOPTS_VALUE) pts = frame->pts;
+    double t;
+    if (pts == AV_NOPTS_VALUE) {
+      t = last_time_s < 0 ? 0.0 : last_time_s + (fps > 0 ? 1.0 / fps : 0.0);
+    } else {
+      if (start_pts == AV_NOPTS_VALUE) start_pts = pts;
+      t = (pts - start_pts) * av_q2d(stream->time_base);
+    }
+    last_time_s = t;
+    return t;
+  }
+
+  void NoteDecodeError(int error) {
+    if (decode_errors++ == 0) {
+      Warn(path + ": corrupt video data skipped (" + ffmpeg::ErrorText(error) +
+           "); later errors are counted silently");
+    }
+  }
+
+  bool Read(VideoFrame* out) {
+    if (finished) return false;
+    for (;;) {
+      int r = avcodec_receive_frame(codec.get(), frame.get());
+      if (r == 0) {
+        Convert(&out->bgr);
+        out->index = frames_read++;
+        out->time_s = FrameTime();
+        av_frame_unref(frame.get());
+        return true;
+      }
+      if (r == AVERROR_EOF) {
+        finished = true;
+        if (frames_read == 0) {
+          Fail("no video frame could be decoded (corrupt or truncated file)");
+        }
+        // The index promised more frames and data was bad: a cut-off file.
+        if (decode_errors > 0 && exact_count && frames_read < frame_count) {
+          Fail("truncated or corrupt file: only " +
+               std::to_string(frames_read) + " of " +
+               std::to_string(frame_count) + " frames decode");
+        }
+        return false;
+      }
+      if (r != AVERROR(EAGAIN)) {
+        NoteDecodeError(r);
+        if (draining && decode_errors > 1000) {
+          finished = true;
+          return false;
+        }
+        continue;
+      }
+      if (draining) {  // EAGAIN while draining: decoder is done
+        finished = true;
+        if (frames_read == 0) Fail("no video frame could be decoded");
+        return false;
+      }
+      r = av_read_frame(format.get(), packet.get());
+      if (r == AVERROR_EOF) {
+        avcodec_send_packet(codec.get(), nullptr);
+        draining = true;
+        continue;
+      }
+      if (r < 0) {
+        if (r == AVERROR(EAGAIN)) continue;
+        Fail("read error after " + std::to_string(frames_read) +
+             " frames (truncated or corrupt file): " + ffmpeg::ErrorText(r));
+      }
+      if (packet->stream_index != stream_index) {
+        av_packet_unref(packet.get());
+        continue;
+      }
+      r = avcodec_send_packet(codec.get(), packet.get());
+      av_packet_unref(packet.get());
+      if (r < 0 && r != AVERROR(EAGAIN)) NoteDecodeError(r);
+    }
+  }
+};
+
+VideoReader::VideoReader(const std::string& path,
+                         const VideoReaderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->options = options;
+  impl_->Open();
+}
+
+VideoReader::~VideoReader() = default;
+VideoReader::VideoReader(VideoReader&&) noexcept = default;
+VideoReader& VideoReader::operator=(VideoReader&&) noexcept = default;
+
+bool VideoReader::Read(VideoFrame* frame) { return impl_->Read(frame); }
+
+int VideoReader::width() const {
+  return impl_->rotation % 180 ? impl_->coded_height : impl_->coded_width;
+}
+int VideoReader::height() const {
+  return impl_->rotation % 180 ? impl_->coded_width : impl_->coded_height;
+}
+double VideoReader::fps() const { return impl_->fps; }
+long VideoReader::frame_count() const { return impl_->frame_count; }
+double VideoReader::duration_s() const { return impl_->duration_s; }
+int VideoReader::rotation_deg() const { return impl_->rotation; }
+std::string VideoReader::codec_name() const {
+  return impl_->codec->codec ? impl_->codec->codec->name : "unknown";
+}
+int VideoReader::frames_read() const { return impl_->frames_read; }
+int VideoReader::decode_errors() const { return impl_->decode_errors; }
+const std::string& VideoReader::path() const { return impl_->path; }
+
+}  // namespace coplanar
