@@ -1,0 +1,127 @@
+#pragma once
+// Marker detection (DESIGN.md "Markers"): colour threshold, connected
+// components, area / circularity / symmetry gates and a sub-pixel centroid,
+// either over the whole frame or only inside search windows around the
+// tracker's predictions.
+//
+// Two passes keep it fast: a coarse scan classifies every `coarse_step`-th
+// pixel of each row and column through a 32x32x32 BGR look-up table built
+// from the legs' HSV ranges (a superset of each range), and finds connected components on that small
+// grid; each surviving component is then refined at full resolution in its
+// bounding box (exact HSV test, components, moments, weighted centroid).
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "coplanar/core/markers.h"
+
+namespace coplanar {
+
+enum class CentroidWeighting {
+  kIntensity,  // weight = colour coverage of each pixel (anti-aliased edges)
+  kMask,       // every pixel of the thresholded blob weighs 1
+};
+const char* ToString(CentroidWeighting weighting);
+// "intensity" | "mask"; throws InputError naming `what` otherwise.
+CentroidWeighting CentroidWeightingFromString(const std::string& name,
+                                              const std::string& what);
+
+struct DetectOptions {
+  // Pixel step of the coarse colour scan; 0 = automatic from
+  // MarkerSet::min_radius_px (about 0.7 x radius, 1..4).
+  int coarse_step = 0;
+  // Blob area gates, as fractions of the disc areas of
+  // MarkerSet::min_radius_px and max_radius_px (pixels^2).
+  double min_area_fraction = 0.5;
+  double max_area_fraction = 1.6;
+  // Circularity = area / (pi R^2), R = radius of the disc with the blob's
+  // largest second moment: 1 for a disc, ~0.95 for a square, small for a
+  // stripe or a ring. Blobs below it are rejected.
+  double min_circularity = 0.5;
+  // Central-symmetry defect: the blob's largest normalised third moment
+  // times its radius in pixels (0 for a disc or an ellipse; 0.05-0.15 for a
+  // clean disc of 3-20 px with noise, up to ~1 after H.264 compression;
+  // 1-3 when a marker is half covered by a body part, which biases its
+  // centroid). Grossly lopsided blobs are rejected here; the tracker also
+  // compares each blob with the marker's usual shape. <= 0 disables.
+  double max_asymmetry = 1.5;
+  CentroidWeighting weighting = CentroidWeighting::kIntensity;
+  // Intensity weighting: pixels count with hue up to this much outside the
+  // leg's range (OpenCV hue units, 0..180) so that blended edge pixels are
+  // weighted too.
+  int hue_margin = 10;
+  // Intensity weighting: chroma below this fraction of the blob's interior
+  // chroma weighs 0 (keeps background noise out of the centroid).
+  double weight_floor = 0.2;
+  // Reject blobs that touch the image border (cut markers are biased).
+  bool reject_border = true;
+  // Pixels added around each coarse blob before refining it.
+  int refine_margin_px = 3;
+  void Check() const;  // throws InputError naming the bad field and value
+};
+
+// A region to search for one leg's colour (pixels, clipped to the image).
+struct SearchWindow {
+  int leg = 0;  // index into MarkerSet::legs
+  cv::Rect rect;
+};
+
+struct Detection {
+  int leg = 0;              // index into MarkerSet::legs
+  Eigen::Vector2d pixel;    // sub-pixel centroid, distorted image pixels
+  double radius_px = 0.0;   // sqrt(coverage area / pi)
+  double area_px = 0.0;     // coverage area, pixels^2
+  double circularity = 0.0; // see DetectOptions::min_circularity
+  double asymmetry = 0.0;   // see DetectOptions::max_asymmetry
+};
+
+// Counts of what the gates removed in one call (for reports and tests).
+struct DetectStats {
+  long candidates = 0;        // full-resolution blobs examined
+  long rejected_area = 0;
+  long rejected_shape = 0;    // circularity
+  long rejected_asymmetry = 0;
+  long rejected_border = 0;
+  long pixels_scanned = 0;    // coarse samples classified
+  long coarse_components = 0; // connected components of the coarse scan
+};
+
+// Holds the colour look-up table of one marker set; reuse it across frames.
+class MarkerDetector {
+ public:
+  MarkerDetector(const MarkerSet& markers, const DetectOptions& options);
+  ~MarkerDetector();
+  MarkerDetector(const MarkerDetector&) = delete;
+  MarkerDetector& operator=(const MarkerDetector&) = delete;
+
+  // `bgr`: CV_8UC3. With `windows` == nullptr the whole frame is searched;
+  // otherwise only the windows (each for its own leg). Detections are
+  // sorted by leg, then by image row.
+  std::vector<Detection> Detect(const cv::Mat& bgr,
+                                const std::vector<SearchWindow>* windows =
+                                    nullptr,
+                                DetectStats* stats = nullptr) const;
+
+  const MarkerSet& markers() const;
+  const DetectOptions& options() const;
+  int coarse_step() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: builds (and caches per thread) a MarkerDetector for
+// `markers`/`options`. Prefer MarkerDetector for a stream of frames.
+std::vector<Detection> DetectMarkers(
+    const cv::Mat& bgr, const MarkerSet& markers, const DetectOptions& options,
+    const std::vector<SearchWindow>* windows = nullptr);
+
+// Exact OpenCV 8-bit HSV of one BGR pixel (hue 0..180, s and v 0..255).
+void BgrToHsv(int b, int g, int r, int* h, int* s, int* v);
+
+}  // namespace coplanar

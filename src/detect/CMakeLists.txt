@@ -1,0 +1,3 @@
+coplanar_add_module(detect
+  SOURCES detector.cc
+  DEPS coplanar_core opencv_core opencv_imgproc)

@@ -1,0 +1,3 @@
+coplanar_add_module(track
+  SOURCES tracker.cc
+  DEPS coplanar_core coplanar_detect)

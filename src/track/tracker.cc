@@ -1,0 +1,1057 @@
+#include "coplanar/track/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+
+namespace coplanar {
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+[[noreturn]] void BadOption(const std::string& field, double value,
+                            const std::string& need) {
+  std::ostringstream s;
+  s << "TrackerOptions::" << field << " = " << value << ": " << need;
+  throw InputError(s.str());
+}
+
+// A track of one blob of a leg's colour (marker or clutter).
+struct Blob {
+  int id = 0;
+  Vec2 p{0, 0};          // current estimate (last measurement or prediction)
+  Vec2 v{0, 0};          // pixels per frame
+  Vec2 last{0, 0};       // last measurement
+  Vec2 birth{0, 0};      // first measurement
+  int birth_frame = 0;
+  bool has_v = false;
+  int hits = 0;
+  int misses = 0;        // frames since the last measurement
+  double radius = 0, area = 0, circularity = 0;
+  double moved = 0;      // largest distance from `birth`, pixels
+  double residual = 0;   // running prediction residual / gate
+  int slot = -1;         // bound joint index, -1 when unbound
+  bool clutter = false;  // seen beside a fully measured leg
+  int det = -1;          // this frame's detection (index into all detections)
+  struct Seen {
+    int frame;
+    Vec2 pixel;
+    double area, circularity;
+  };
+  std::deque<Seen> history;  // measurements, oldest first
+};
+
+struct Slot {
+  bool has_pos = false;
+  Vec2 p{0, 0}, v{0, 0}, last{0, 0};
+  int misses = 0;
+  double area = 0, radius = 0, circularity = 0;  // running, when seen
+  int blob = -1;  // bound blob id
+  int det = -1;   // accepted detection this frame
+  int last_seen = -1;  // frame of the last accepted detection
+};
+
+struct Leg {
+  std::vector<Slot> slots;
+  std::vector<double> link;  // running pixel length of link k (0 = unknown)
+  std::vector<bool> borrowed;  // link k not measured yet: from another leg
+  std::vector<Blob> blobs;
+  int next_id = 0;
+  bool found = false;
+};
+
+}  // namespace
+
+void TrackerOptions::Check() const {
+  if (max_predicted_frames < 0 || max_predicted_frames > 1000) {
+    BadOption("max_predicted_frames", max_predicted_frames, "need 0 .. 1000");
+  }
+  if (!(gate_min_px > 0)) BadOption("gate_min_px", gate_min_px, "need > 0");
+  if (!(gate_leg_fraction > 0) || gate_leg_fraction > 2) {
+    BadOption("gate_leg_fraction", gate_leg_fraction, "need 0 < f <= 2");
+  }
+  if (!(gate_radii > 0)) BadOption("gate_radii", gate_radii, "need > 0");
+  if (!(gate_growth >= 0) || gate_growth > 5) {
+    BadOption("gate_growth", gate_growth, "need 0 .. 5");
+  }
+  if (!(velocity_gain > 0) || velocity_gain > 1) {
+    BadOption("velocity_gain", velocity_gain, "need 0 < g <= 1");
+  }
+  if (!(link_tolerance > 0) || link_tolerance >= 1) {
+    BadOption("link_tolerance", link_tolerance, "need 0 < t < 1");
+  }
+  if (!(partial_shape_loss >= 0)) {
+    BadOption("partial_shape_loss", partial_shape_loss, "need >= 0");
+  }
+  if (!(merged_area_ratio >= 1)) {
+    BadOption("merged_area_ratio", merged_area_ratio, "need >= 1");
+  }
+  if (!(link_ratio_max >= 1)) {
+    BadOption("link_ratio_max", link_ratio_max, "need >= 1");
+  }
+  if (!(max_link_angle_deg > 0) || max_link_angle_deg > 90) {
+    BadOption("max_link_angle_deg", max_link_angle_deg, "need 0 < a <= 90");
+  }
+  if (!(max_bend_deg > 0) || max_bend_deg > 180) {
+    BadOption("max_bend_deg", max_bend_deg, "need 0 < a <= 180");
+  }
+  if (!(min_link_radii >= 0)) {
+    BadOption("min_link_radii", min_link_radii, "need >= 0");
+  }
+  if (!(radius_ratio_max >= 1)) {
+    BadOption("radius_ratio_max", radius_ratio_max, "need >= 1");
+  }
+  if (confirm_frames < 1 || confirm_frames > 1000) {
+    BadOption("confirm_frames", confirm_frames, "need 1 .. 1000");
+  }
+  if (!(confirm_motion >= 0)) {
+    BadOption("confirm_motion", confirm_motion, "need >= 0");
+  }
+  if (history_frames < 0 || history_frames > 100000) {
+    BadOption("history_frames", history_frames, "need 0 .. 100000");
+  }
+  if (clutter_max_misses < 0 || clutter_max_misses > 1000) {
+    BadOption("clutter_max_misses", clutter_max_misses, "need 0 .. 1000");
+  }
+}
+
+struct MarkerTracker::Impl {
+  MarkerSet markers;
+  TrackerOptions options;
+  std::vector<Leg> legs;
+  int frame = -1;
+  int first_revised = -1;
+  std::deque<TrackerFrame> recent;
+  TrackerStats stats;
+
+  double ChainLength(const Leg& leg) const {
+    double sum = 0;
+    for (double l : leg.link) {
+      if (!(l > 0)) return 0;
+      sum += l;
+    }
+    return sum;
+  }
+  double MeanRadius(const Leg& leg) const {
+    double sum = 0;
+    int n = 0;
+    for (const Slot& s : leg.slots) {
+      if (s.radius > 0) sum += s.radius, ++n;
+    }
+    return n ? sum / n : 0;
+  }
+  double BaseGate(const Leg& leg, double radius) const {
+    const double chain = ChainLength(leg);
+    if (chain > 0) {
+      return std::max(options.gate_min_px, options.gate_leg_fraction * chain);
+    }
+    const double r = radius > 0 ? radius : markers.min_radius_px;
+    return std::max(options.gate_min_px, options.gate_radii * r);
+  }
+  double SlotGate(const Leg& leg, const Slot& s) const {
+    return BaseGate(leg, s.radius > 0 ? s.radius : MeanRadius(leg)) *
+           (1 + options.gate_growth * s.misses);
+  }
+  Blob* FindBlob(Leg& leg, int id) {
+    for (Blob& b : leg.blobs) {
+      if (b.id == id) return &b;
+    }
+    return nullptr;
+  }
+  // Shape tolerance: small markers' shapes are noisier (and a given loss
+  // biases their centroid by fewer pixels).
+  double ShapeTolerance(double radius) const {
+    return options.partial_shape_loss *
+           std::max(1.0, 8.0 / std::max(radius, 1.0));
+  }
+  // Whether a blob looks like the whole marker: not smaller and less round
+  // than the marker usually is (partly hidden), not much larger (merged).
+  // Joints never seen compare with the leg's other markers.
+  bool ShapeOk(const Leg& leg, const Slot& s, const Detection& d) const {
+    double area = s.area, circ = s.circularity;
+    int misses = s.misses;
+    // All markers look alike: the leg's roundest usual shape counts too.
+    for (const Slot& o : leg.slots) circ = std::max(circ, o.circularity);
+    if (!(area > 0)) {
+      int n = 0;
+      area = circ = 0;
+      for (const Slot& o : leg.slots) {
+        if (o.area > 0) area += o.area, circ += o.circularity, ++n;
+      }
+      if (n == 0) return true;
+      area /= n, circ /= n;
+      misses = 0;
+    }
+    if (d.area_px > options.merged_area_ratio * area) return false;
+    if (options.partial_shape_loss <= 0) return true;
+    // A marker's size changes quickly when it swings towards or away from
+    // the camera: after a gap its area counts for less.
+    const double area_weight = 0.5 / (1 + misses);
+    const double loss = std::max(0.0, 1 - d.circularity / circ) +
+                        area_weight * std::max(0.0, 1 - d.area_px / area);
+    return loss <= ShapeTolerance(d.radius_px);
+  }
+  TrackerFrame* RecentFrame(int f) {
+    if (recent.empty()) return nullptr;
+    const int first = recent.front().frame;
+    if (f < first || f > recent.back().frame) return nullptr;
+    return &recent[f - first];
+  }
+
+  void AssociateBlobs(Leg& leg, const std::vector<Detection>& all,
+                      const std::vector<int>& dets);
+  void AcceptMeasurements(Leg& leg, const std::vector<Detection>& all);
+  void Rebind(int leg_index, const std::vector<Detection>& all);
+  bool RigidHistory(int leg_index, const Blob& blob, int j) const;
+  // A borrowed link follows the other leg's, scaled by the ratio of a link
+  // both legs have measured (the legs are equally long).
+  void UpdateBorrowed(int leg_index) {
+    Leg& leg = legs[leg_index];
+    for (size_t k = 0; k < leg.link.size(); ++k) {
+      if (!leg.borrowed[k]) continue;
+      for (size_t l = 0; l < legs.size(); ++l) {
+        const Leg& o = legs[l];
+        if (static_cast<int>(l) == leg_index || o.link.size() != leg.link.size() ||
+            o.borrowed[k] || !(o.link[k] > 0)) {
+          continue;
+        }
+        double scale = 1.0;
+        for (size_t q = 0; q < leg.link.size(); ++q) {
+          if (q != k && !leg.borrowed[q] && leg.link[q] > 0 && !o.borrowed[q] &&
+              o.link[q] > 0) {
+            scale = leg.link[q] / o.link[q];
+            break;
+          }
+        }
+        leg.link[k] = o.link[k] * scale;
+        break;
+      }
+    }
+  }
+  void Backfill(int leg_index, int j, const Blob& blob);
+  double MeanArea(const Leg& leg) const {
+    double sum = 0;
+    int n = 0;
+    for (const Slot& s : leg.slots) {
+      if (s.area > 0) sum += s.area, ++n;
+    }
+    return n ? sum / n : 0;
+  }
+  void Acquire(int leg_index, const std::vector<Detection>& all);
+  bool LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
+               const std::vector<bool>& have, int j, double tolerance) const;
+};
+
+MarkerTracker::MarkerTracker(const MarkerSet& markers,
+                             const TrackerOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.Check();
+  markers.Check("marker set");
+  impl_->markers = markers;
+  impl_->options = options;
+  for (const LegMarkers& lm : markers.legs) {
+    Leg leg;
+    leg.slots.resize(lm.joints.size());
+    leg.link.assign(lm.joints.size() - 1, 0.0);
+    leg.borrowed.assign(lm.joints.size() - 1, false);
+    impl_->legs.push_back(std::move(leg));
+  }
+  impl_->stats.blobs_per_leg.assign(markers.legs.size(), 0);
+  impl_->stats.acquisitions.assign(markers.legs.size(), 0);
+}
+
+MarkerTracker::~MarkerTracker() = default;
+
+void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
+                                         const std::vector<Detection>& all,
+                                         const std::vector<int>& dets) {
+  struct Pair {
+    double cost;
+    int blob, det;
+  };
+  std::vector<Pair> pairs;
+  std::vector<Vec2> pred(leg.blobs.size());
+  std::vector<double> gate(leg.blobs.size());
+  for (size_t b = 0; b < leg.blobs.size(); ++b) {
+    Blob& blob = leg.blobs[b];
+    blob.det = -1;
+    pred[b] = blob.has_v ? Vec2(blob.p + blob.v) : blob.p;
+    gate[b] = BaseGate(leg, blob.radius) *
+              (1 + options.gate_growth * blob.misses) * (blob.has_v ? 1 : 2);
+    for (int d : dets) {
+      const double dist = (all[d].pixel - pred[b]).norm();
+      if (dist <= gate[b]) {
+        pairs.push_back({dist / gate[b], static_cast<int>(b), d});
+      }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    return a.cost < b.cost;
+  });
+  std::vector<bool> det_used(all.size(), false);
+  for (const Pair& pr : pairs) {
+    Blob& blob = leg.blobs[pr.blob];
+    if (blob.det >= 0 || det_used[pr.det]) continue;
+    blob.det = pr.det;
+    det_used[pr.det] = true;
+  }
+  for (size_t b = 0; b < leg.blobs.size(); ++b) {
+    Blob& blob = leg.blobs[b];
+    if (blob.det < 0) {
+      ++blob.misses;
+      if (blob.has_v) blob.p += blob.v;
+      continue;
+    }
+    const Detection& d = all[blob.det];
+    const Vec2 velocity = (d.pixel - blob.last) / (blob.misses + 1);
+    if (blob.has_v) {
+      const double res = (d.pixel - pred[b]).norm() / gate[b];
+      blob.residual = 0.7 * blob.residual + 0.3 * res;
+      blob.v = options.velocity_gain * velocity +
+               (1 - options.velocity_gain) * blob.v;
+    } else {
+      blob.v = velocity;
+    }
+    blob.has_v = true;
+    blob.p = blob.last = d.pixel;
+    blob.misses = 0;
+    ++blob.hits;
+    blob.radius = 0.7 * blob.radius + 0.3 * d.radius_px;
+    blob.area = 0.7 * blob.area + 0.3 * d.area_px;
+    blob.circularity = 0.7 * blob.circularity + 0.3 * d.circularity;
+    blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
+    blob.history.push_back({frame, d.pixel, d.area_px, d.circularity});
+    while (static_cast<int>(blob.history.size()) > options.history_frames) {
+      blob.history.pop_front();
+    }
+  }
+  for (int d : dets) {
+    if (det_used[d]) continue;
+    Blob blob;
+    blob.id = leg.next_id++;
+    blob.p = blob.last = blob.birth = all[d].pixel;
+    blob.birth_frame = frame;
+    blob.hits = 1;
+    blob.radius = all[d].radius_px;
+    blob.area = all[d].area_px;
+    blob.circularity = all[d].circularity;
+    blob.det = d;
+    if (options.history_frames > 0) {
+      blob.history.push_back(
+          {frame, blob.p, all[d].area_px, all[d].circularity});
+    }
+    leg.blobs.push_back(std::move(blob));
+  }
+  // Drop tracks that have been missing too long.
+  std::vector<Blob> kept;
+  kept.reserve(leg.blobs.size());
+  for (Blob& blob : leg.blobs) {
+    const int limit = blob.slot >= 0 ? options.max_predicted_frames
+                                     : options.clutter_max_misses;
+    if (blob.misses > limit) {
+      if (blob.slot >= 0) leg.slots[blob.slot].blob = -1;
+      continue;
+    }
+    kept.push_back(std::move(blob));
+  }
+  leg.blobs = std::move(kept);
+}
+
+// Whether joint j at pos[j] keeps the lengths of its links to the joints
+// next to it that have a position this frame (have[]).
+bool MarkerTracker::Impl::LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
+                                  const std::vector<bool>& have, int j,
+                                  double tolerance) const {
+  const int n = static_cast<int>(pos.size());
+  for (int k : {j - 1, j + 1}) {
+    if (k < 0 || k >= n || !have[k]) continue;
+    const double expected = leg.link[std::min(j, k)];
+    if (!(expected > 0)) continue;
+    const double length = (pos[j] - pos[k]).norm();
+    if (std::abs(length - expected) > tolerance * expected) return false;
+  }
+  return true;
+}
+
+void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
+                                             const std::vector<Detection>& all) {
+  const int n = static_cast<int>(leg.slots.size());
+  std::vector<Vec2> pos(n);
+  std::vector<bool> have(n, false);
+  std::vector<double> residual(n, 0);
+  for (int j = 0; j < n; ++j) {
+    Slot& s = leg.slots[j];
+    s.det = -1;
+    if (s.blob < 0) continue;
+    const Blob* blob = FindBlob(leg, s.blob);
+    if (!blob || blob->det < 0) continue;
+    const Detection& d = all[blob->det];
+    if (!ShapeOk(leg, s, d)) {
+      ++stats.refused_partial;
+      continue;
+    }
+    pos[j] = d.pixel;
+    have[j] = true;
+    residual[j] = s.has_pos ? (d.pixel - (s.p + s.v)).norm() / SlotGate(leg, s)
+                            : 0.0;
+    s.det = blob->det;
+  }
+  // Resolve broken links: refuse the measurement that fits its own
+  // prediction worse, until the chain is consistent.
+  for (;;) {
+    int worst = -1;
+    for (int j = 0; j + 1 < n; ++j) {
+      if (!have[j] || !have[j + 1] || !(leg.link[j] > 0)) continue;
+      const double length = (pos[j] - pos[j + 1]).norm();
+      if (std::abs(length - leg.link[j]) <=
+          options.link_tolerance * leg.link[j]) {
+        continue;
+      }
+      worst = residual[j] >= residual[j + 1] ? j : j + 1;
+      break;
+    }
+    if (worst < 0) break;
+    ++stats.refused_geometry;
+    have[worst] = false;
+    Slot& s = leg.slots[worst];
+    s.det = -1;
+    if (Blob* blob = FindBlob(leg, s.blob)) blob->slot = -1;
+    s.blob = -1;
+  }
+}
+
+// Whether the earlier measurements of `blob` kept the lengths of joint j's
+// links to the neighbours detected in those frames (a rigid leg), over at
+// least two frames besides the current one.
+bool MarkerTracker::Impl::RigidHistory(int leg_index, const Blob& blob,
+                                       int j) const {
+  const Leg& leg = legs[leg_index];
+  const int n = static_cast<int>(leg.slots.size());
+  int checked = 0;
+  for (auto it = blob.history.rbegin(); it != blob.history.rend(); ++it) {
+    const int f = it->frame;
+    if (f >= frame) continue;
+    if (frame - f > 4 * options.confirm_frames + 8) break;
+    const TrackerFrame* tf = const_cast<Impl*>(this)->RecentFrame(f);
+    if (!tf) break;
+    bool any = false;
+    for (int k : {j - 1, j + 1}) {
+      if (k < 0 || k >= n || !(leg.link[std::min(j, k)] > 0)) continue;
+      const TrackedMarker& tm = tf->legs[leg_index][k];
+      if (tm.status != MarkerStatus::kDetected) continue;
+      const double expected = leg.link[std::min(j, k)];
+      const double length = (it->pixel - tm.pixel).norm();
+      if (std::abs(length - expected) >
+          0.6 * options.link_tolerance * expected) {
+        return false;
+      }
+      any = true;
+    }
+    checked += any;
+  }
+  return checked >= 2;
+}
+
+namespace {
+
+// Whether consecutive blobs of a chain kept their distance (within
+// `tolerance`, relative) in each of at least `frames` frames where all of
+// them were measured, the current one included.
+bool RigidChain(const std::vector<const Blob*>& chain, int frames,
+                double tolerance) {
+  const int k = static_cast<int>(chain.size());
+  std::vector<int> pos(k);
+  for (int j = 0; j < k; ++j) {
+    pos[j] = static_cast<int>(chain[j]->history.size()) - 1;
+    if (pos[j] < 0) return false;
+  }
+  std::vector<double> now(k - 1);
+  for (int j = 0; j + 1 < k; ++j) {
+    now[j] = (chain[j]->history[pos[j]].pixel -
+              chain[j + 1]->history[pos[j + 1]].pixel)
+                 .norm();
+  }
+  int common = 0;
+  // Walk the histories backwards, frame by frame.
+  for (int f = chain[0]->history[pos[0]].frame; f >= 0; --f) {
+    bool all = true;
+    for (int j = 0; j < k && all; ++j) {
+      while (pos[j] >= 0 && chain[j]->history[pos[j]].frame > f) --pos[j];
+      all = pos[j] >= 0 && chain[j]->history[pos[j]].frame == f;
+    }
+    bool any_left = true;
+    for (int j = 0; j < k; ++j) any_left = any_left && pos[j] >= 0;
+    if (!any_left) break;
+    if (!all) continue;
+    for (int j = 0; j + 1 < k; ++j) {
+      const double length = (chain[j]->history[pos[j]].pixel -
+                             chain[j + 1]->history[pos[j + 1]].pixel)
+                                .norm();
+      if (std::abs(length - now[j]) > tolerance * now[j]) return false;
+    }
+    if (++common >= frames) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
+  // Earlier blobs smaller or less round than the blob at its fullest were
+  // partly hidden (e.g. a marker coming out from behind the other leg).
+  double area = legs[leg_index].slots[j].area;
+  double circ = legs[leg_index].slots[j].circularity;
+  for (const Blob::Seen& h : blob.history) {
+    area = std::max(area, h.area);
+    circ = std::max(circ, h.circularity);
+  }
+  for (const Blob::Seen& h : blob.history) {
+    const int f = h.frame;
+    const Vec2& px = h.pixel;
+    if (f >= frame) continue;
+    const double loss =
+        (1 - h.circularity / circ) + 0.5 * (1 - h.area / area);
+    if (options.partial_shape_loss > 0 &&
+        loss > ShapeTolerance(std::sqrt(h.area / M_PI))) {
+      continue;
+    }
+    TrackerFrame* tf = RecentFrame(f);
+    if (!tf) continue;
+    TrackedMarker& tm = tf->legs[leg_index][j];
+    if (tm.status == MarkerStatus::kDetected) continue;
+    tm.pixel = px;
+    tm.status = MarkerStatus::kDetected;
+    tm.detection = -1;
+    tm.radius_px = blob.radius;
+    ++stats.backfilled;
+    first_revised = first_revised < 0 ? f : std::min(first_revised, f);
+  }
+}
+
+void MarkerTracker::Impl::Rebind(int leg_index,
+                                 const std::vector<Detection>& all) {
+  Leg& leg = legs[leg_index];
+  const int n = static_cast<int>(leg.slots.size());
+  // Positions this frame: accepted measurements, else predictions.
+  std::vector<Vec2> pos(n);
+  std::vector<bool> have(n, false), measured(n, false);
+  bool any_anchor = false;
+  for (int j = 0; j < n; ++j) {
+    const Slot& s = leg.slots[j];
+    if (s.det >= 0) {
+      pos[j] = all[s.det].pixel;
+      have[j] = measured[j] = true;
+    } else if (s.has_pos) {
+      pos[j] = s.p + s.v;
+      have[j] = true;
+    }
+    any_anchor = any_anchor || have[j];
+  }
+  if (!any_anchor) return;
+  struct Option {
+    double cost;
+    int slot;
+    size_t blob;
+  };
+  std::vector<Option> choices;
+  for (int j = 0; j < n; ++j) {
+    const Slot& s = leg.slots[j];
+    if (s.blob >= 0 || s.det >= 0) continue;
+    for (size_t b = 0; b < leg.blobs.size(); ++b) {
+      const Blob& blob = leg.blobs[b];
+      if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
+      const Detection& d = all[blob.det];
+      if (!ShapeOk(leg, s, d)) continue;
+      double cost;
+      if (s.has_pos) {
+        // A predicted joint: near its prediction, and moving like it (a
+        // static look-alike does not).
+        const double dist = (d.pixel - (s.p + s.v)).norm();
+        const double gate = SlotGate(leg, s);
+        if (dist > gate) continue;
+        // It appeared after the joint was last seen, and once it has a
+        // velocity, that velocity is the joint's (within half of it).
+        if (blob.birth_frame <= s.last_seen) continue;
+        if (blob.hits >= 2 &&
+            (blob.v - s.v).norm() > 0.5 * s.v.norm() + 1.0) {
+          continue;
+        }
+        cost = dist / gate;
+      } else {
+        // A lost joint: a blob followed for a few frames, of the size of
+        // the leg's other markers, in vertical order among them, keeping
+        // its link lengths to its neighbours now and in the frames before.
+        // It must have appeared after the joint was last seen and move
+        // (static look-alikes in the scene do not; a marker that stands
+        // still for a while is taken once it moves, with backfill).
+        if (blob.hits < options.confirm_frames) continue;
+        if (blob.birth_frame < s.last_seen) continue;
+        const double chain = ChainLength(leg);
+        if (chain > 0 && blob.moved < 0.05 * chain) continue;
+        const double mean_area = MeanArea(leg);
+        if (!(s.area > 0) && mean_area > 0 &&
+            (d.area_px > 2 * mean_area || d.area_px < 0.5 * mean_area)) {
+          continue;
+        }
+        bool ok = true;
+        int constraints = 0;
+        cost = 1.0;
+        for (int k = 0; k < n && ok; ++k) {
+          if (k == j || !have[k]) continue;
+          ok = k < j ? pos[k].y() < d.pixel.y() : pos[k].y() > d.pixel.y();
+          double expected = 0;
+          bool all_known = true;
+          for (int m = std::min(j, k); m < std::max(j, k); ++m) {
+            all_known = all_known && leg.link[m] > 0;
+            expected += leg.link[m];
+          }
+          if (!ok || !all_known) continue;
+          const double length = (d.pixel - pos[k]).norm();
+          if (std::abs(j - k) == 1) {
+            const double rel = std::abs(length - expected) / expected;
+            ok = rel <= options.link_tolerance;
+            cost += rel / options.link_tolerance;
+            ++constraints;
+          } else {
+            ok = length <= expected * (1 + options.link_tolerance) &&
+                 length >= 0.3 * expected;
+          }
+        }
+        if (!ok || constraints == 0) continue;
+        if (!RigidHistory(leg_index, blob, j)) continue;
+      }
+      choices.push_back({cost, j, b});
+    }
+  }
+  std::sort(choices.begin(), choices.end(),
+            [](const Option& a, const Option& b) { return a.cost < b.cost; });
+  for (const Option& c : choices) {
+    Slot& s = leg.slots[c.slot];
+    Blob& blob = leg.blobs[c.blob];
+    if (s.blob >= 0 || blob.slot >= 0) continue;
+    const Detection& d = all[blob.det];
+    std::vector<Vec2> p2 = pos;
+    std::vector<bool> h2 = measured;
+    p2[c.slot] = d.pixel;
+    if (!LinksOk(leg, p2, h2, c.slot, options.link_tolerance)) continue;
+    const bool was_lost = !s.has_pos;
+    s.blob = blob.id;
+    blob.slot = c.slot;
+    s.det = blob.det;
+    pos[c.slot] = d.pixel;
+    have[c.slot] = measured[c.slot] = true;
+    ++stats.reacquired;
+    if (was_lost) Backfill(leg_index, c.slot, blob);
+  }
+}
+
+void MarkerTracker::Impl::Acquire(int leg_index,
+                                  const std::vector<Detection>& all) {
+  Leg& leg = legs[leg_index];
+  const int n = static_cast<int>(leg.slots.size());
+  std::vector<size_t> cand;
+  for (size_t b = 0; b < leg.blobs.size(); ++b) {
+    const Blob& blob = leg.blobs[b];
+    if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
+    if (blob.hits < options.confirm_frames || blob.residual > 0.5) continue;
+    cand.push_back(b);
+  }
+  if (cand.size() < 2) return;
+  std::sort(cand.begin(), cand.end(), [&](size_t a, size_t b) {
+    return all[leg.blobs[a].det].pixel.y() < all[leg.blobs[b].det].pixel.y();
+  });
+  if (cand.size() > 16) cand.resize(16);  // bound the search
+  const int m = static_cast<int>(cand.size());
+
+  // A reference leg already tracked (with known links and >= 2 markers in
+  // place) gives the chain's scale and each joint's height; without one
+  // only a complete chain is accepted.
+  const Leg* ref = nullptr;
+  std::vector<double> ref_y(n, NAN);
+  double ref_chain = 0;
+  for (size_t l = 0; l < legs.size() && !ref; ++l) {
+    if (static_cast<int>(l) == leg_index) continue;
+    const Leg& o = legs[l];
+    if (o.slots.size() != leg.slots.size()) continue;
+    const double c = ChainLength(o);
+    int placed = 0;
+    for (const Slot& s : o.slots) placed += s.has_pos;
+    if (!(c > 0) || placed < 2) continue;
+    ref = &o;
+    ref_chain = c;
+    for (int j = 0; j < n; ++j) {
+      if (o.slots[j].has_pos) ref_y[j] = o.slots[j].p.y();
+    }
+  }
+  const double max_tan = std::tan(options.max_link_angle_deg * M_PI / 180.0);
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<int> best_slots;
+  std::vector<size_t> best_blobs;
+
+  for (int k = n; k >= 2 && best_blobs.empty(); --k) {
+    if (k < n && !ref) break;
+    if (k > m) continue;
+    // Every subset of k slots (in order), every k candidates (in order).
+    std::vector<int> slots(k), idx(k);
+    for (int j = 0; j < k; ++j) slots[j] = j;
+    for (;;) {
+      for (int j = 0; j < k; ++j) idx[j] = j;
+      for (;;) {
+        std::vector<Vec2> p(k);
+        double rmin = 1e18, rmax = 0, moved_max = 0, moved_min = 1e18;
+        for (int j = 0; j < k; ++j) {
+          const Blob& blob = leg.blobs[cand[idx[j]]];
+          const Detection& d = all[blob.det];
+          p[j] = d.pixel;
+          rmin = std::min(rmin, d.radius_px);
+          rmax = std::max(rmax, d.radius_px);
+          moved_max = std::max(moved_max, blob.moved);
+          moved_min = std::min(moved_min, blob.moved);
+        }
+        bool ok = rmax <= options.radius_ratio_max * rmin;
+        // Markers look alike: one much less round than the others is
+        // partly hidden.
+        double cmax = 0;
+        for (int j = 0; j < k; ++j) {
+          cmax = std::max(cmax, all[leg.blobs[cand[idx[j]]].det].circularity);
+        }
+        for (int j = 0; j < k && ok; ++j) {
+          const Detection& d = all[leg.blobs[cand[idx[j]]].det];
+          ok = d.circularity >= cmax * (1 - ShapeTolerance(d.radius_px));
+        }
+        double own_chain = 0, lmin = 1e18, lmax = 0, score = 0;
+        for (int j = 0; j + 1 < k && ok; ++j) {
+          const Vec2 d = p[j + 1] - p[j];
+          const double len = d.norm();
+          ok = d.y() > 0 && std::abs(d.x()) <= max_tan * d.y() &&
+               len >= options.min_link_radii * 0.5 * (rmin + rmax) *
+                          (slots[j + 1] - slots[j]);
+          const double per_link = len / (slots[j + 1] - slots[j]);
+          lmin = std::min(lmin, per_link);
+          lmax = std::max(lmax, per_link);
+          own_chain += len;
+          if (ref) {
+            double expected = 0;
+            for (int q = slots[j]; q < slots[j + 1]; ++q) {
+              expected += ref->link[q];
+            }
+            const double ratio = len / expected;
+            ok = ok && ratio <= 1.5 && ratio >= 1 / 1.5;
+            score += std::pow(std::log(ratio), 2);
+          }
+        }
+        ok = ok && lmax <= options.link_ratio_max * lmin;
+        // Consecutive links bend by at most max_bend_deg (knee flexion).
+        for (int j = 0; j + 2 < k && ok; ++j) {
+          if (slots[j + 1] - slots[j] != 1 || slots[j + 2] - slots[j + 1] != 1) {
+            continue;
+          }
+          const Vec2 a = (p[j + 1] - p[j]).normalized();
+          const Vec2 b = (p[j + 2] - p[j + 1]).normalized();
+          ok = a.dot(b) >= std::cos(options.max_bend_deg * M_PI / 180.0);
+        }
+        const double chain = k == n ? own_chain : ref_chain;
+        ok = ok && moved_max >= options.confirm_motion * chain &&
+             moved_min >= 0.02 * chain;
+        // A leg is rigid: over the frames its blobs were all seen, each
+        // link kept its length (blobs of foliage or noise that flicker
+        // between neighbours do not).
+        if (ok) {
+          std::vector<const Blob*> members(k);
+          for (int j = 0; j < k; ++j) members[j] = &leg.blobs[cand[idx[j]]];
+          // Without another leg to compare with, ask for longer proof.
+          ok = RigidChain(members,
+                          ref ? options.confirm_frames
+                              : 2 * options.confirm_frames,
+                          0.6 * options.link_tolerance);
+        }
+        if (ok && ref) {
+          ok = own_chain <= 2 * ref_chain;
+          for (int j = 0; j < k && ok; ++j) {
+            if (std::isnan(ref_y[slots[j]])) continue;
+            const double dy = (p[j].y() - ref_y[slots[j]]) / ref_chain;
+            ok = std::abs(dy) <= 0.25;
+            score += dy * dy * 4;
+          }
+        }
+        if (ok) {
+          if (k >= 3) {
+            const double mean = own_chain / (slots[k - 1] - slots[0]);
+            for (int j = 0; j + 1 < k; ++j) {
+              const double per_link =
+                  (p[j + 1] - p[j]).norm() / (slots[j + 1] - slots[j]);
+              score += std::pow(std::log(per_link / mean), 2);
+            }
+          }
+          score += std::pow(std::log(rmax / rmin), 2);
+          if (score < best) {
+            best = score;
+            best_slots = slots;
+            best_blobs.clear();
+            for (int j = 0; j < k; ++j) best_blobs.push_back(cand[idx[j]]);
+          }
+        }
+        int j = k - 1;
+        while (j >= 0 && idx[j] == m - k + j) --j;
+        if (j < 0) break;
+        ++idx[j];
+        for (int q = j + 1; q < k; ++q) idx[q] = idx[q - 1] + 1;
+      }
+      int j = k - 1;
+      while (j >= 0 && slots[j] == n - k + j) --j;
+      if (j < 0) break;
+      ++slots[j];
+      for (int q = j + 1; q < k; ++q) slots[q] = slots[q - 1] + 1;
+    }
+  }
+  if (best_blobs.empty()) return;
+  // Bind, initialise the links, and backfill the blobs' earlier frames.
+  const int k = static_cast<int>(best_slots.size());
+  for (int q = 0; q < k; ++q) {
+    Blob& blob = leg.blobs[best_blobs[q]];
+    Slot& s = leg.slots[best_slots[q]];
+    s.blob = blob.id;
+    s.det = blob.det;
+    s.has_pos = false;  // initialised from the measurement in Update()
+    s.area = blob.area;
+    s.circularity = blob.circularity;
+    s.radius = blob.radius;
+    blob.slot = best_slots[q];
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    const Slot& a = leg.slots[j];
+    const Slot& b = leg.slots[j + 1];
+    if (a.det >= 0 && b.det >= 0) {
+      leg.link[j] = (all[a.det].pixel - all[b.det].pixel).norm();
+    } else if (!(leg.link[j] > 0) && ref) {
+      leg.link[j] = ref->link[j];  // borrowed until measured
+      leg.borrowed[j] = true;
+    }
+  }
+  for (int q = 0; q < k; ++q) {
+    Backfill(leg_index, best_slots[q], leg.blobs[best_blobs[q]]);
+  }
+  leg.found = true;
+  ++stats.acquisitions[leg_index];
+}
+
+const TrackerFrame& MarkerTracker::Update(
+    const std::vector<Detection>& detections) {
+  Impl& m = *impl_;
+  ++m.frame;
+  m.first_revised = -1;
+  ++m.stats.frames;
+  m.stats.detections += static_cast<long>(detections.size());
+  TrackerFrame out;
+  out.frame = m.frame;
+  out.legs.resize(m.legs.size());
+  // The new frame joins the history first so that backfill can reach it.
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    out.legs[l].resize(m.legs[l].slots.size());
+  }
+  m.recent.push_back(out);
+  while (static_cast<int>(m.recent.size()) > m.options.history_frames + 1) {
+    m.recent.pop_front();
+  }
+  std::vector<std::vector<double>> area_before(m.legs.size());
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    for (const Slot& s : m.legs[l].slots) area_before[l].push_back(s.area);
+  }
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    Leg& leg = m.legs[l];
+    std::vector<int> dets;
+    for (size_t d = 0; d < detections.size(); ++d) {
+      if (detections[d].leg == static_cast<int>(l)) {
+        dets.push_back(static_cast<int>(d));
+      }
+    }
+    m.stats.blobs_per_leg[l] += static_cast<long>(dets.size());
+    m.AssociateBlobs(leg, detections, dets);
+    m.AcceptMeasurements(leg, detections);
+    m.Rebind(static_cast<int>(l), detections);
+    bool any = false;
+    for (const Slot& s : leg.slots) any = any || s.has_pos || s.det >= 0;
+    if (!any) m.Acquire(static_cast<int>(l), detections);
+
+    // Update the joints.
+    const int n = static_cast<int>(leg.slots.size());
+    for (int j = 0; j < n; ++j) {
+      Slot& s = leg.slots[j];
+      TrackedMarker& tm = m.recent.back().legs[l][j];
+      if (s.det >= 0) {
+        const Detection& d = detections[s.det];
+        if (s.has_pos) {
+          const Vec2 velocity = (d.pixel - s.last) / (s.misses + 1);
+          s.v = m.options.velocity_gain * velocity +
+                (1 - m.options.velocity_gain) * s.v;
+        } else {
+          const Blob* blob = m.FindBlob(leg, s.blob);
+          s.v = blob && blob->has_v ? blob->v : Vec2(0, 0);
+        }
+        s.p = s.last = d.pixel;
+        s.last_seen = m.frame;
+        s.has_pos = true;
+        s.misses = 0;
+        s.area = s.area > 0 ? 0.5 * s.area + 0.5 * d.area_px : d.area_px;
+        s.circularity = s.circularity > 0
+                            ? 0.8 * s.circularity + 0.2 * d.circularity
+                            : d.circularity;
+        s.radius = s.radius > 0 ? 0.8 * s.radius + 0.2 * d.radius_px
+                                : d.radius_px;
+        tm.pixel = d.pixel;
+        tm.status = MarkerStatus::kDetected;
+        tm.detection = s.det;
+
+      } else {
+        if (s.has_pos) {
+          ++s.misses;
+          if (s.misses > m.options.max_predicted_frames) {
+            s.has_pos = false;
+            s.v = Vec2(0, 0);
+          } else {
+            s.p += s.v;
+          }
+        }
+        if (s.has_pos) {
+          tm.pixel = s.p;
+          tm.status = MarkerStatus::kPredicted;
+        } else {
+          tm.pixel = Vec2(NAN, NAN);
+          tm.status = MarkerStatus::kLost;
+        }
+        tm.detection = -1;
+      }
+      tm.radius_px = s.radius;
+    }
+    for (int k = 0; k + 1 < n; ++k) {
+      const Slot& a = leg.slots[k];
+      const Slot& b = leg.slots[k + 1];
+      if (a.det < 0 || b.det < 0) continue;
+      const double length =
+          (detections[a.det].pixel - detections[b.det].pixel).norm();
+      leg.link[k] = leg.link[k] > 0 && !leg.borrowed[k]
+                        ? 0.8 * leg.link[k] + 0.2 * length
+                        : length;
+      leg.borrowed[k] = false;
+    }
+    m.UpdateBorrowed(static_cast<int>(l));
+    // Clutter: blobs beside a leg whose every marker is measured.
+    int measured = 0;
+    for (const Slot& s : leg.slots) measured += s.det >= 0;
+    if (measured == n) {
+      for (Blob& blob : leg.blobs) {
+        if (blob.det >= 0 && blob.slot < 0) blob.clutter = true;
+      }
+    }
+  }
+  // The walker's distance changes the size of every marker alike: markers
+  // not seen this frame follow the size change of those seen.
+  double before = 0, after = 0;
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    for (size_t j = 0; j < m.legs[l].slots.size(); ++j) {
+      const Slot& s = m.legs[l].slots[j];
+      if (s.det >= 0 && area_before[l][j] > 0) {
+        before += area_before[l][j];
+        after += s.area;
+      }
+    }
+  }
+  if (before > 0 && after > 0) {
+    const double factor = after / before;
+    for (Leg& leg : m.legs) {
+      for (Slot& s : leg.slots) {
+        if (s.det >= 0 || !(s.area > 0)) continue;
+        s.area *= factor;
+        s.radius *= std::sqrt(factor);
+      }
+    }
+  }
+  return m.recent.back();
+}
+
+std::vector<SearchWindow> MarkerTracker::SearchWindows(int width, int height,
+                                                       bool* full_frame) const {
+  const Impl& m = *impl_;
+  std::vector<SearchWindow> windows;
+  const cv::Rect image(0, 0, width, height);
+  auto rect_of = [](double x0, double y0, double x1, double y1) {
+    const int ix0 = static_cast<int>(std::floor(x0));
+    const int iy0 = static_cast<int>(std::floor(y0));
+    return cv::Rect(ix0, iy0, static_cast<int>(std::ceil(x1)) - ix0 + 1,
+                    static_cast<int>(std::ceil(y1)) - iy0 + 1);
+  };
+  bool all_full = true;
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    const Leg& leg = m.legs[l];
+    const int n = static_cast<int>(leg.slots.size());
+    bool any = false;
+    for (const Slot& s : leg.slots) any = any || s.has_pos;
+    if (!any) {
+      windows.push_back({static_cast<int>(l), image});
+      continue;
+    }
+    all_full = false;
+    const double radius = m.MeanRadius(leg) > 0 ? m.MeanRadius(leg)
+                                                : m.markers.max_radius_px;
+    for (int j = 0; j < n; ++j) {
+      const Slot& s = leg.slots[j];
+      if (s.has_pos) {
+        // Twice the gate: clutter next to the gate is tracked before a
+        // marker's prediction reaches it.
+        const Vec2 c = s.p + s.v;
+        const double half = 2.0 * m.SlotGate(leg, s) + 2 * radius + 4;
+        windows.push_back({static_cast<int>(l),
+                           rect_of(c.x() - half, c.y() - half, c.x() + half,
+                                   c.y() + half) &
+                               image});
+        continue;
+      }
+      // A lost joint lies within reach of every placed joint of its leg,
+      // below those listed above it and above those listed below it.
+      cv::Rect area = image;
+      bool bounded = false;
+      for (int k = 0; k < n; ++k) {
+        const Slot& a = leg.slots[k];
+        if (k == j || !a.has_pos) continue;
+        double reach = 0;
+        bool known = true;
+        for (int q = std::min(j, k); q < std::max(j, k); ++q) {
+          known = known && leg.link[q] > 0;
+          reach += leg.link[q];
+        }
+        if (!known) continue;
+        reach = reach * (1 + m.options.link_tolerance) + 2 * radius + 4 +
+                m.SlotGate(leg, a);
+        const Vec2 c = a.p + a.v;
+        const double margin = 2 * radius + 4;
+        const double y0 = k < j ? c.y() - margin : c.y() - reach;
+        const double y1 = k < j ? c.y() + reach : c.y() + margin;
+        area &= rect_of(c.x() - reach, y0, c.x() + reach, y1);
+        bounded = true;
+      }
+      if (!bounded) area = image;
+      if (!area.empty()) windows.push_back({static_cast<int>(l), area});
+    }
+  }
+  if (full_frame) *full_frame = all_full;
+  return windows;
+}
+
+int MarkerTracker::first_revised_frame() const { return impl_->first_revised; }
+
+const TrackerFrame* MarkerTracker::Recent(int frame) const {
+  return impl_->RecentFrame(frame);
+}
+
+bool MarkerTracker::LegFound(int leg) const {
+  return leg >= 0 && leg < static_cast<int>(impl_->legs.size()) &&
+         impl_->legs[leg].found;
+}
+
+const TrackerStats& MarkerTracker::stats() const { return impl_->stats; }
+const MarkerSet& MarkerTracker::markers() const { return impl_->markers; }
+
+}  // namespace coplanar

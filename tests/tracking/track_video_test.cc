@@ -1,0 +1,264 @@
+// Pass 1 end to end on synthetic clips (H.264, with occlusion of the far
+// leg, noise, blur, clutter) and on a real video without markers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "coplanar/core/error.h"
+#include "coplanar/core/progress.h"
+#include "coplanar/pipeline/track_video.h"
+#include "coplanar/synth/synth.h"
+#include "test_util.h"
+#include "tracking_test_util.h"
+
+namespace coplanar {
+namespace {
+
+// Acceptance criteria of issue 5 ("Must show").
+constexpr double kMaxCentroidRmsePx = 0.3;
+constexpr double kMinRecall = 0.99;
+constexpr double kMaxDetectedErrorPx = 2.0;
+
+struct Clip {
+  SynthOptions options;
+  std::string dir;
+  SynthTruth truth;
+};
+
+SynthOptions ClipOptions(int width, int frames, double direction,
+                         const std::string& clutter, std::uint64_t seed) {
+  SynthOptions o;
+  o.width = width;
+  o.height = width * 9 / 16;
+  o.frames = frames;
+  o.walk_direction_deg = direction;
+  o.clutter = clutter;
+  o.seed = seed;
+  return o;
+}
+
+// Clips are rendered once for the whole suite.
+class TrackVideoTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    SetQuiet(true);
+    dir_ = std::make_unique<testing::TempDir>("track");
+    auto add = [](const std::string& name, SynthOptions o) {
+      Clip c;
+      c.options = o;
+      c.dir = *dir_ / name;
+      WriteSynthClip(o, c.dir);
+      c.truth = GenerateTruth(o);
+      clips_[name] = c;
+    };
+    // Side view, the far (left) leg hidden behind the near one at times.
+    add("720p", ClipOptions(1280, 60, 0, "", 11));
+    // Walking right to left (the green leg is the far one), more noise and
+    // blur.
+    SynthOptions o = ClipOptions(1920, 60, 180, "", 12);
+    o.noise_sigma = 3.0;
+    o.blur_sigma_px = 1.0;
+    add("1080p", o);
+    // Marker-coloured poster, shirt print, floor stripe and a green sticker
+    // where the (far, green) leg passes.
+    add("720p-clutter", ClipOptions(1280, 90, 180, "all", 13));
+    add("1080p-clutter", ClipOptions(1920, 60, 20, "all", 14));
+  }
+  static void TearDownTestSuite() {
+    clips_.clear();
+    dir_.reset();
+    SetQuiet(false);
+  }
+
+  static TrackVideoOptions Options() {
+    TrackVideoOptions o;
+    o.progress = false;
+    return o;
+  }
+
+  // Runs TrackVideo on a clip and checks the acceptance criteria.
+  static testing::TrackScore Check(const std::string& name,
+                                   const TrackVideoOptions& options) {
+    const Clip& clip = clips_.at(name);
+    const TrackVideoResult r = TrackVideo(clip.dir + "/clip.mp4", options);
+    EXPECT_EQ(r.tracks.num_frames(), clip.options.frames);
+    EXPECT_EQ(r.tracks.image_width, clip.options.width);
+    EXPECT_NEAR(r.tracks.fps, clip.options.fps, 1e-6);
+    const testing::TrackScore s = testing::ScoreTracks(clip.truth, r.tracks);
+    std::printf("[ %s ] %s\n", name.c_str(), s.ToString().c_str());
+    EXPECT_GT(s.visible, 4 * clip.options.frames) << name;
+    EXPECT_LE(s.rmse_px, kMaxCentroidRmsePx) << name;
+    EXPECT_GE(s.recall(), kMinRecall) << name;
+    EXPECT_EQ(s.identity_switches, 0) << name;
+    // Every detected row, hidden in the truth or not, is the marker itself.
+    EXPECT_LE(s.max_error_px, kMaxDetectedErrorPx) << name;
+    EXPECT_EQ(s.far_rows, 0) << name;
+    // A marker a fifth or more covered is never reported as detected.
+    // (Synth calls a marker hidden already when an occluder comes within
+    // 1 px of its disc; those uncovered markers may be detected, and the
+    // check above keeps them within 2 px.)
+    EXPECT_EQ(s.hidden_fifth_covered_detected, 0) << name;
+    EXPECT_EQ(r.report.legs_found.size(), 2u) << name;
+    return s;
+  }
+
+  static std::unique_ptr<testing::TempDir> dir_;
+  static std::map<std::string, Clip> clips_;
+};
+std::unique_ptr<testing::TempDir> TrackVideoTest::dir_;
+std::map<std::string, Clip> TrackVideoTest::clips_;
+
+TEST_F(TrackVideoTest, SideView720pMeetsTheAccuracyCriteria) {
+  Check("720p", Options());
+}
+
+TEST_F(TrackVideoTest, NoisyBlurred1080pMeetsTheAccuracyCriteria) {
+  Check("1080p", Options());
+}
+
+TEST_F(TrackVideoTest, ClutterDoesNotBecomeMarkers720p) {
+  Check("720p-clutter", Options());
+}
+
+TEST_F(TrackVideoTest, ClutterDoesNotBecomeMarkers1080p) {
+  Check("1080p-clutter", Options());
+}
+
+TEST_F(TrackVideoTest, FullFrameSearchGivesTheSameQuality) {
+  TrackVideoOptions o = Options();
+  o.search_windows = false;
+  Check("720p-clutter", o);
+}
+
+TEST_F(TrackVideoTest, ReportCountsDetectionsAndGaps) {
+  const Clip& clip = clips_.at("720p");
+  int calls = 0;
+  const TrackVideoResult r = TrackVideo(
+      clip.dir + "/clip.mp4", Options(),
+      [&](const VideoFrame& frame, const Tracks2D& tracks) {
+        EXPECT_EQ(tracks.num_frames(), frame.index + 1);
+        ++calls;
+      });
+  EXPECT_EQ(calls, clip.options.frames);
+  const TrackReport& report = r.report;
+  EXPECT_EQ(report.frames, clip.options.frames);
+  ASSERT_EQ(report.markers.size(), 6u);
+  for (const MarkerReport& m : report.markers) {
+    const MarkerTrack* t = r.tracks.Find(m.leg, m.joint);
+    ASSERT_NE(t, nullptr);
+    EXPECT_EQ(m.detected + m.predicted + m.lost, report.frames);
+    int detected = 0;
+    for (MarkerStatus s : t->status) detected += s == MarkerStatus::kDetected;
+    EXPECT_EQ(m.detected, detected);
+    EXPECT_LE(m.longest_gap, report.frames);
+    if (m.gaps == 0) {
+      EXPECT_EQ(m.longest_gap, 0);
+    }
+  }
+  // The far leg's knee disappears behind the near leg: gaps are counted.
+  const MarkerReport* far_knee = nullptr;
+  for (const MarkerReport& m : report.markers) {
+    if (m.leg == "left" && m.joint == "knee") far_knee = &m;
+  }
+  ASSERT_NE(far_knee, nullptr);
+  EXPECT_GT(far_knee->gaps, 0);
+  EXPECT_GT(far_knee->longest_gap, 0);
+  const std::string text = report.ToString();
+  EXPECT_NE(text.find("longest gap"), std::string::npos);
+  EXPECT_NE(text.find("left.knee"), std::string::npos);
+  EXPECT_GT(r.seconds_decode, 0);
+  EXPECT_GT(r.seconds_detect, 0);
+}
+
+TEST_F(TrackVideoTest, MissingLegColourWarnsAndTracksTheOther) {
+  const Clip& clip = clips_.at("720p");
+  TrackVideoOptions o = Options();
+  o.markers.legs[1].colour = {100, 120, 100, 255, 60, 255};  // blue: absent
+  const TrackVideoResult r = TrackVideo(clip.dir + "/clip.mp4", o);
+  ASSERT_EQ(r.report.legs_found.size(), 1u);
+  EXPECT_EQ(r.report.legs_found[0], "right");
+  ASSERT_EQ(r.report.legs_missing.size(), 1u);
+  EXPECT_EQ(r.report.legs_missing[0], "left");
+  const testing::TrackScore s = testing::ScoreTracks(clip.truth, r.tracks);
+  EXPECT_EQ(s.far_rows, 0);
+  const MarkerTrack* knee = r.tracks.Find("right", "knee");
+  int detected = 0;
+  for (MarkerStatus st : knee->status) detected += st == MarkerStatus::kDetected;
+  EXPECT_GT(detected, clip.options.frames * 9 / 10);
+}
+
+TEST_F(TrackVideoTest, NoMarkersOfEitherColourIsAnInputError) {
+  const Clip& clip = clips_.at("720p");
+  TrackVideoOptions o = Options();
+  o.markers.legs[0].colour = {100, 110, 100, 255, 60, 255};
+  o.markers.legs[1].colour = {111, 120, 100, 255, 60, 255};
+  try {
+    TrackVideo(clip.dir + "/clip.mp4", o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("clip.mp4"), std::string::npos) << m;
+    EXPECT_NE(m.find("no markers found of leg 'right' (hue 100-110) nor leg "
+                     "'left' (hue 111-120)"),
+              std::string::npos)
+        << m;
+  }
+}
+
+TEST_F(TrackVideoTest, CommandWritesTracksReportAndMarkerSet) {
+  const Clip& clip = clips_.at("720p");
+  testing::TempDir out("track-cli");
+  const auto r = testing::RunCoplanar("track " + clip.dir +
+                                      "/clip.mp4 --quiet --out " + out.str());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("frames/s"), std::string::npos) << r.output;
+  const Tracks2D tracks = ReadTracksCsv(out / "tracks2d.csv");
+  EXPECT_EQ(tracks.num_frames(), clip.options.frames);
+  EXPECT_EQ(tracks.markers.size(), 6u);
+  const std::string csv = testing::ReadText(out / "tracks2d.csv");
+  EXPECT_EQ(csv.rfind("frame,time_s,leg,joint,u,v,status\n", 0), 0u);
+  const testing::TrackScore s = testing::ScoreTracks(clip.truth, tracks);
+  EXPECT_GE(s.recall(), kMinRecall);
+  const MarkerSet used = MarkerSet::Load(out / "markers.yml");
+  ASSERT_EQ(used.legs.size(), 2u);
+  EXPECT_EQ(used.legs[1].colour.hue_min, MarkerSet::Default().legs[1].colour.hue_min);
+  const std::string report = testing::ReadText(out / "track_report.txt");
+  EXPECT_NE(report.find("longest gap"), std::string::npos);
+  EXPECT_NE(report.find("right.waist"), std::string::npos);
+  // The marker set written can be given back (a repeated run).
+  testing::TempDir again("track-cli2");
+  const auto r2 = testing::RunCoplanar("track " + clip.dir + "/clip.mp4 --markers " +
+                                       (out / "markers.yml") + " --quiet --out " +
+                                       again.str());
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  EXPECT_EQ(testing::ReadText(again / "tracks2d.csv"), csv);
+}
+
+TEST(TrackCommand, RealVideoWithoutMarkersFailsWithAClearMessage) {
+  testing::TempDir out("track-real");
+  const std::string video =
+      std::string(COPLANAR_TEST_DATA_DIR) + "/video/sports2d_demo.mp4";
+  const auto r =
+      testing::RunCoplanar("track " + video + " --quiet --out " + out.str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("sports2d_demo.mp4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no markers found of leg 'right' (hue 45-75) nor "
+                          "leg 'left' (hue 140-170)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "tracks2d.csv"));
+}
+
+TEST(TrackCommand, BadInputIsExitTwo) {
+  testing::TempDir out("track-bad");
+  auto r = testing::RunCoplanar("track " + (out / "missing.mp4") + " --out " +
+                                out.str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = testing::RunCoplanar("track " + (out / "missing.mp4"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace coplanar

@@ -1,0 +1,249 @@
+// Tracking on frames drawn here: a toy two-legged walker whose markers are
+// hidden, and look-alikes placed, frame by frame.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+#include "coplanar/core/error.h"
+#include "coplanar/detect/detector.h"
+#include "coplanar/track/tracker.h"
+#include "tracking_test_util.h"
+
+namespace coplanar {
+namespace {
+
+using testing::AddNoise;
+using testing::DrawDisc;
+
+constexpr double kDrawnTolPx = 0.2;  // centroid error on clean drawn frames
+
+// Waist, knee, ankle of two legs swinging in opposite phase while the
+// walker moves right; pixels.
+struct ToyWalker {
+  double speed = 5.0;  // pixels per frame
+  double link = 100.0;
+  double radius = 6.0;
+  double leg_offset = 150.0;  // between the legs' waists, pixels
+  Eigen::Vector2d Joint(int frame, int leg, int joint) const {
+    const double phase = 2 * M_PI * frame / 30.0 + leg * M_PI;
+    const Eigen::Vector2d waist(100 + speed * frame + leg_offset * leg,
+                                120 + 3 * std::sin(2 * phase));
+    if (joint == 0) return waist;
+    const double thigh = 0.35 * std::sin(phase);
+    const Eigen::Vector2d knee =
+        waist + link * Eigen::Vector2d(std::sin(thigh), std::cos(thigh));
+    if (joint == 1) return knee;
+    const double shank = thigh - 0.3 * (1 + std::sin(phase + 1.0));
+    return knee + link * Eigen::Vector2d(std::sin(shank), std::cos(shank));
+  }
+};
+
+const cv::Scalar kColour[2] = {cv::Scalar(0, 220, 0), cv::Scalar(220, 0, 220)};
+
+// Runs detector + tracker over `frames` frames drawn by `draw`, applying
+// revisions (backfill) as TrackVideo does. Returns [frame][leg][joint].
+using Frames = std::vector<std::vector<std::vector<TrackedMarker>>>;
+Frames RunTracker(int frames, const std::function<void(int, cv::Mat*)>& draw,
+           const TrackerOptions& options = {},
+           MarkerTracker** keep = nullptr) {
+  static MarkerSet markers = MarkerSet::Default();
+  MarkerDetector detector(markers, DetectOptions());
+  auto* tracker = new MarkerTracker(markers, options);
+  Frames out;
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat img(480, 800, CV_8UC3, cv::Scalar(110, 118, 115));
+    draw(f, &img);
+    AddNoise(&img, 2.0, 1000 + f);
+    bool full = true;
+    const auto windows = tracker->SearchWindows(img.cols, img.rows, &full);
+    const TrackerFrame& r =
+        tracker->Update(detector.Detect(img, full ? nullptr : &windows));
+    out.push_back(r.legs);
+    const int from = tracker->first_revised_frame();
+    for (int g = std::max(0, from); from >= 0 && g < f; ++g) {
+      out[g] = tracker->Recent(g)->legs;
+    }
+  }
+  if (keep) {
+    *keep = tracker;
+  } else {
+    delete tracker;
+  }
+  return out;
+}
+
+void DrawWalker(const ToyWalker& w, int f, cv::Mat* img,
+                const std::set<std::pair<int, int>>& hidden = {}) {
+  for (int leg = 0; leg < 2; ++leg) {
+    for (int j = 0; j < 3; ++j) {
+      if (hidden.count({leg, j})) continue;
+      DrawDisc(img, w.Joint(f, leg, j), w.radius, kColour[leg]);
+    }
+  }
+}
+
+TEST(Tracker, FollowsBothLegsFromTheFirstFrame) {
+  const ToyWalker w;
+  const Frames out = RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
+  for (int f = 0; f < 60; ++f) {
+    for (int leg = 0; leg < 2; ++leg) {
+      for (int j = 0; j < 3; ++j) {
+        const TrackedMarker& m = out[f][leg][j];
+        ASSERT_EQ(m.status, MarkerStatus::kDetected)
+            << "frame " << f << " leg " << leg << " joint " << j;
+        EXPECT_LT((m.pixel - w.Joint(f, leg, j)).norm(), kDrawnTolPx);
+      }
+    }
+  }
+}
+
+TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
+  const ToyWalker w;
+  TrackerOptions options;
+  options.max_predicted_frames = 5;
+  const int hide_from = 20, hide_to = 35;  // inclusive
+  const Frames out = RunTracker(
+      60,
+      [&](int f, cv::Mat* img) {
+        std::set<std::pair<int, int>> hidden;
+        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
+        DrawWalker(w, f, img, hidden);
+      },
+      options);
+  for (int f = hide_from; f <= hide_to; ++f) {
+    const TrackedMarker& knee = out[f][0][1];
+    if (f < hide_from + 5) {
+      EXPECT_EQ(knee.status, MarkerStatus::kPredicted) << "frame " << f;
+    } else {
+      EXPECT_EQ(knee.status, MarkerStatus::kLost) << "frame " << f;
+      EXPECT_TRUE(std::isnan(knee.pixel.x()));
+    }
+  }
+  // Found again (by geometry: between waist and ankle at the link lengths)
+  // and the frames since it reappeared filled in.
+  for (int f = hide_to + 1; f < 60; ++f) {
+    const TrackedMarker& knee = out[f][0][1];
+    ASSERT_EQ(knee.status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+  }
+  // The other joints were never disturbed.
+  for (int f = 0; f < 60; ++f) {
+    EXPECT_EQ(out[f][0][0].status, MarkerStatus::kDetected);
+    EXPECT_EQ(out[f][0][2].status, MarkerStatus::kDetected);
+  }
+}
+
+void ExpectStickerNeverTaken(const ToyWalker& w) {
+  const int hide_from = 20, hide_to = 34;
+  // A marker-sized green sticker where the hidden knee passes.
+  const Eigen::Vector2d sticker = w.Joint(27, 0, 1) + Eigen::Vector2d(0, 4);
+  const Frames out = RunTracker(50, [&](int f, cv::Mat* img) {
+    DrawDisc(img, sticker, w.radius, kColour[0]);
+    std::set<std::pair<int, int>> hidden;
+    if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
+    DrawWalker(w, f, img, hidden);
+  });
+  int detected = 0;
+  for (int f = 0; f < 50; ++f) {
+    for (int j = 0; j < 3; ++j) {
+      const TrackedMarker& m = out[f][0][j];
+      if (m.status != MarkerStatus::kDetected) continue;
+      ++detected;
+      EXPECT_LT((m.pixel - w.Joint(f, 0, j)).norm(), kDrawnTolPx)
+          << "frame " << f << " joint " << j;
+    }
+    if (f >= hide_from && f <= hide_to) {
+      EXPECT_NE(out[f][0][1].status, MarkerStatus::kDetected) << f;
+    }
+  }
+  EXPECT_GT(detected, 50);
+}
+
+TEST(Tracker, StaticLookAlikeIsNotTakenForAHiddenJoint) {
+  ExpectStickerNeverTaken(ToyWalker());
+}
+
+TEST(Tracker, StaticLookAlikeIsNotTakenByALegSeenInPart) {
+  // The legs' waists overlap: the green waist is always partly covered by
+  // the magenta one, so the green leg is tracked from its knee and ankle
+  // only (as the far leg's waist in a side view).
+  ToyWalker w;
+  w.leg_offset = 3;
+  ExpectStickerNeverTaken(w);
+}
+
+TEST(Tracker, LookAlikeMovingWithTheBodyIsNotAMarker) {
+  const ToyWalker w;
+  // A marker-sized magenta print 45 px above the left waist, moving with it.
+  const Frames out = RunTracker(40, [&](int f, cv::Mat* img) {
+    DrawDisc(img, w.Joint(f, 1, 0) - Eigen::Vector2d(10, 45), w.radius,
+             kColour[1]);
+    DrawWalker(w, f, img);
+  });
+  for (int f = 0; f < 40; ++f) {
+    for (int j = 0; j < 3; ++j) {
+      const TrackedMarker& m = out[f][1][j];
+      ASSERT_EQ(m.status, MarkerStatus::kDetected) << f << " " << j;
+      EXPECT_LT((m.pixel - w.Joint(f, 1, j)).norm(), kDrawnTolPx);
+    }
+  }
+}
+
+TEST(Tracker, StaticChainIsNeverTakenForALeg) {
+  MarkerTracker* tracker = nullptr;
+  const Frames out = RunTracker(
+      30,
+      [&](int, cv::Mat* img) {
+        for (int j = 0; j < 3; ++j) {
+          DrawDisc(img, Eigen::Vector2d(400, 100 + 100 * j), 6, kColour[0]);
+        }
+      },
+      {}, &tracker);
+  EXPECT_FALSE(tracker->LegFound(0));
+  EXPECT_FALSE(tracker->LegFound(1));
+  for (const auto& frame : out) {
+    for (const auto& leg : frame) {
+      for (const TrackedMarker& m : leg) {
+        EXPECT_EQ(m.status, MarkerStatus::kLost);
+      }
+    }
+  }
+  EXPECT_GT(tracker->stats().blobs_per_leg[0], 0);
+  delete tracker;
+}
+
+TEST(Tracker, KeepsOnlyABoundedHistory) {
+  const ToyWalker w;
+  TrackerOptions options;
+  options.history_frames = 10;
+  MarkerTracker* tracker = nullptr;
+  RunTracker(40, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); }, options,
+      &tracker);
+  EXPECT_EQ(tracker->Recent(5), nullptr);
+  ASSERT_NE(tracker->Recent(35), nullptr);
+  EXPECT_EQ(tracker->Recent(35)->frame, 35);
+  EXPECT_EQ(tracker->stats().frames, 40);
+  delete tracker;
+}
+
+TEST(TrackerOptions, CheckNamesTheBadField) {
+  TrackerOptions o;
+  o.max_predicted_frames = -1;
+  try {
+    o.Check();
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_predicted_frames"),
+              std::string::npos);
+  }
+  o = TrackerOptions();
+  o.link_tolerance = 0;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace coplanar

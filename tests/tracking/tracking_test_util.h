@@ -1,0 +1,130 @@
+#pragma once
+// Helpers of the detection / tracking tests: exact anti-aliased discs,
+// seeded noise, and the 2D scores of DESIGN.md "How quality is measured".
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "coplanar/core/tracks.h"
+#include "coplanar/synth/synth.h"
+
+namespace coplanar::testing {
+
+// Filled disc with exact coverage anti-aliasing (16x16 supersampling on
+// the edge), so that its coverage centroid is `centre` (pixel centres at
+// integer coordinates, as in OpenCV).
+inline void DrawDisc(cv::Mat* img, const Eigen::Vector2d& centre, double r,
+                     const cv::Scalar& colour) {
+  const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - r - 1)));
+  const int x1 = std::min(img->cols - 1,
+                          static_cast<int>(std::ceil(centre.x() + r + 1)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - r - 1)));
+  const int y1 = std::min(img->rows - 1,
+                          static_cast<int>(std::ceil(centre.y() + r + 1)));
+  constexpr int kSub = 16;
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = x - centre.x(), dy = y - centre.y();
+      const double d = std::hypot(dx, dy);
+      double a;
+      if (d <= r - 0.71) {
+        a = 1;
+      } else if (d >= r + 0.71) {
+        continue;
+      } else {
+        int in = 0;
+        for (int sy = 0; sy < kSub; ++sy) {
+          for (int sx = 0; sx < kSub; ++sx) {
+            const double px = dx + (sx + 0.5) / kSub - 0.5;
+            const double py = dy + (sy + 0.5) / kSub - 0.5;
+            in += px * px + py * py <= r * r;
+          }
+        }
+        a = in / double(kSub * kSub);
+      }
+      cv::Vec3b& p = img->at<cv::Vec3b>(y, x);
+      for (int k = 0; k < 3; ++k) {
+        p[k] = cv::saturate_cast<uchar>(p[k] * (1 - a) + colour[k] * a);
+      }
+    }
+  }
+}
+
+// Gaussian noise of `sigma` grey levels, seeded.
+inline void AddNoise(cv::Mat* img, double sigma, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat noise(img->size(), CV_16SC3);
+  rng.fill(noise, cv::RNG::NORMAL, 0, sigma);
+  cv::Mat wide;
+  img->convertTo(wide, CV_16SC3);
+  wide += noise;
+  wide.convertTo(*img, CV_8UC3);
+}
+
+// 2D scores of estimated tracks against synth truth.
+struct TrackScore {
+  int visible = 0;          // marker-frames visible in the truth
+  int recalled = 0;         // ... of them `detected`
+  double rmse_px = 0;       // centroid error of the recalled ones
+  double max_error_px = 0;  // largest error of any `detected` row
+  int identity_switches = 0;  // detected rows nearer another joint's truth
+  int far_rows = 0;           // detected rows > 2 px from the truth
+  int hidden_detected = 0;    // hidden in the truth yet `detected`
+  int hidden_covered_detected = 0;  // ... with part of the disc covered
+  int hidden_fifth_covered_detected = 0;  // ... with >= 20 % covered
+  double recall() const { return visible ? double(recalled) / visible : 0; }
+  std::string ToString() const {
+    std::ostringstream s;
+    s << "visible " << visible << ", recall " << recall() << ", rmse "
+      << rmse_px << " px, max error " << max_error_px << " px, switches "
+      << identity_switches << ", rows > 2 px " << far_rows
+      << ", hidden detected " << hidden_detected << " (covered "
+      << hidden_covered_detected << ", >= 20% covered "
+      << hidden_fifth_covered_detected << ")";
+    return s.str();
+  }
+};
+
+inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
+  TrackScore score;
+  double sum2 = 0;
+  const Tracks2D& t2 = truth.truth2d;
+  for (size_t m = 0; m < t2.markers.size(); ++m) {
+    const MarkerTrack& tm = t2.markers[m];
+    const MarkerTrack* em = est.Find(tm.leg, tm.joint);
+    if (!em) continue;
+    for (int f = 0; f < t2.num_frames() && f < est.num_frames(); ++f) {
+      const bool visible = tm.status[f] == MarkerStatus::kDetected;
+      const bool detected = em->status[f] == MarkerStatus::kDetected;
+      score.visible += visible;
+      if (!detected) continue;
+      const double e = (em->pixel[f] - tm.pixel[f]).norm();
+      score.max_error_px = std::max(score.max_error_px, e);
+      score.far_rows += e > 2.0;
+      if (visible) {
+        ++score.recalled;
+        sum2 += e * e;
+      } else {
+        ++score.hidden_detected;
+        score.hidden_covered_detected += truth.visible_fraction[m][f] < 1.0;
+        score.hidden_fifth_covered_detected +=
+            truth.visible_fraction[m][f] < 0.8;
+      }
+      for (size_t k = 0; k < t2.markers.size(); ++k) {
+        if (k == m || t2.markers[k].leg != tm.leg) continue;
+        if ((em->pixel[f] - t2.markers[k].pixel[f]).norm() < e) {
+          ++score.identity_switches;
+          break;
+        }
+      }
+    }
+  }
+  score.rmse_px = score.recalled ? std::sqrt(sum2 / score.recalled) : 0;
+  return score;
+}
+
+}  // namespace coplanar::testing
