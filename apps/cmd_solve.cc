@@ -63,6 +63,18 @@ int RunSolve(int argc, char** argv) {
                    "genetic search: nx, ny in [-R, R]");
   parser.AddOption("ga-bits", &options.genetic.bits_per_gene,
                    "genetic search: bits per gene");
+  parser.AddOption("fill-frames", &options.max_fill_frames,
+                   "longest run of frames a hidden marker is interpolated "
+                   "across (from the model)");
+  bool no_pelvis_prior = false;
+  parser.AddFlag("no-pelvis-prior", &no_pelvis_prior,
+                 "do not place a hidden waist by the other leg's waist");
+  parser.AddOption("pelvis-sd", &options.pelvis_sd_thigh,
+                   "sd of the pelvis prior, thigh lengths");
+  bool no_joint_offsets = false;
+  parser.AddFlag("no-joint-offsets", &no_joint_offsets,
+                 "keep every marker of a leg in one plane (no offsets along "
+                 "the normal)");
   parser.AddOption("fps", &fps, "frame rate when TRACKS.csv has no time_s");
   parser.AddFlag("quiet", &quiet, "no progress or warnings on stderr");
   if (!parser.Parse(argc, argv)) return kExitOk;
@@ -79,6 +91,8 @@ int RunSolve(int argc, char** argv) {
   }
   options.genetic.gene_min = -gene_range;
   options.genetic.gene_max = gene_range;
+  options.pelvis_prior = !no_pelvis_prior;
+  options.joint_offsets = !no_joint_offsets;
   options.Check();
 
   // Read and check everything before the output folder is touched.

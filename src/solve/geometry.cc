@@ -85,6 +85,10 @@ bool DepthsOnPlane(const ChainRays& chain, const Plane& plane,
   depths->resize(chain.rays.size());
   Eigen::Vector3d x;
   for (size_t i = 0; i < chain.rays.size(); ++i) {
+    if (!chain.visible.empty() && !chain.visible[i]) {
+      (*depths)[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
     if (!IntersectRayPlane(plane, chain.rays[i], &x, min_angle_deg)) {
       return false;
     }
@@ -113,25 +117,34 @@ bool LinkLengthsOnPlane(const ChainRays& chain, const Plane& plane,
 namespace {
 
 // Mean over links of var/mean^2 of frame-major lengths (shifted sums).
+// NaN lengths (a hidden end) are left out; a link with fewer than 2 lengths
+// is left out; +inf when no link is left.
 double CriterionFromLengths(const std::vector<double>& lengths, int frames,
                             int links) {
   if (frames < 1 || links < 1) return kInf;
   double total = 0.0;
+  int used = 0;
   for (int l = 0; l < links; ++l) {
-    const double shift = lengths[l];
-    double s = 0.0, s2 = 0.0;
+    double shift = NAN, s = 0.0, s2 = 0.0;
+    int n = 0;
     for (int f = 0; f < frames; ++f) {
-      const double d = lengths[static_cast<size_t>(f) * links + l] - shift;
+      const double length = lengths[static_cast<size_t>(f) * links + l];
+      if (!std::isfinite(length)) continue;
+      if (n == 0) shift = length;
+      const double d = length - shift;
       s += d;
       s2 += d * d;
+      ++n;
     }
-    const double mean_d = s / frames;
-    const double var = std::max(0.0, s2 / frames - mean_d * mean_d);
+    if (n < 2) continue;
+    const double mean_d = s / n;
+    const double var = std::max(0.0, s2 / n - mean_d * mean_d);
     const double mean = shift + mean_d;
     if (!(mean > 0.0)) return kInf;
     total += var / (mean * mean);
+    ++used;
   }
-  return total / links;
+  return used > 0 ? total / used : kInf;
 }
 
 }  // namespace
@@ -179,11 +192,24 @@ LengthCriterionEvaluator::LengthCriterionEvaluator(const ChainRays& chain,
   x_.resize(chain.rays.size());
   y_.resize(chain.rays.size());
   norm_.resize(chain.rays.size());
+  bool all_visible = true;
   for (size_t i = 0; i < chain.rays.size(); ++i) {
+    const bool v = chain.visible.empty() || chain.visible[i];
+    all_visible = all_visible && v;
     const Eigen::Vector3d& r = chain.rays[i];
-    x_[i] = r.x() / r.z();
-    y_[i] = r.y() / r.z();
+    x_[i] = v ? r.x() / r.z() : 0.0;
+    y_[i] = v ? r.y() / r.z() : 0.0;
     norm_[i] = std::sqrt(x_[i] * x_[i] + y_[i] * y_[i] + 1.0);
+  }
+  if (!all_visible) {
+    visible_ = chain.visible;
+    link_frames_.assign(std::max(joints_ - 1, 0), 0);
+    for (int f = 0; f < frames_; ++f) {
+      for (int l = 0; l + 1 < joints_; ++l) {
+        link_frames_[l] += visible_[f * joints_ + l] &&
+                           visible_[f * joints_ + l + 1];
+      }
+    }
   }
 }
 
@@ -196,38 +222,84 @@ double LengthCriterionEvaluator::operator()(const Plane& plane) const {
   constexpr int kMaxLinks = 8;
   if (links > kMaxLinks) return kInf;
   double shift[kMaxLinks], s[kMaxLinks] = {}, s2[kMaxLinks] = {};
+  if (visible_.empty()) {
+    for (int f = 0; f < frames_; ++f) {
+      const int base = f * joints_;
+      double px = 0, py = 0, pz = 0;
+      for (int j = 0; j < joints_; ++j) {
+        const int i = base + j;
+        const double dot = nx * x_[i] + ny * y_[i] + 1.0;
+        if (!(dot > limit * norm_[i])) return kInf;
+        const double z = 1.0 / dot;
+        const double qx = x_[i] * z, qy = y_[i] * z;
+        if (j > 0) {
+          const double dx = qx - px, dy = qy - py, dz = z - pz;
+          const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const int l = j - 1;
+          if (f == 0) shift[l] = length;
+          const double d = length - shift[l];
+          s[l] += d;
+          s2[l] += d * d;
+        }
+        px = qx;
+        py = qy;
+        pz = z;
+      }
+    }
+    double total = 0.0;
+    for (int l = 0; l < links; ++l) {
+      const double mean_d = s[l] / frames_;
+      const double var = std::max(0.0, s2[l] / frames_ - mean_d * mean_d);
+      const double mean = shift[l] + mean_d;
+      if (!(mean > 0.0)) return kInf;
+      total += var / (mean * mean);
+    }
+    return total / links;
+  }
+  // With hidden markers: per link over the frames seeing both ends.
+  int seen[kMaxLinks] = {};
   for (int f = 0; f < frames_; ++f) {
     const int base = f * joints_;
     double px = 0, py = 0, pz = 0;
+    bool previous = false;
     for (int j = 0; j < joints_; ++j) {
       const int i = base + j;
+      if (!visible_[i]) {
+        previous = false;
+        continue;
+      }
       const double dot = nx * x_[i] + ny * y_[i] + 1.0;
       if (!(dot > limit * norm_[i])) return kInf;
       const double z = 1.0 / dot;
       const double qx = x_[i] * z, qy = y_[i] * z;
-      if (j > 0) {
+      if (j > 0 && previous) {
         const double dx = qx - px, dy = qy - py, dz = z - pz;
         const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
         const int l = j - 1;
-        if (f == 0) shift[l] = length;
+        if (seen[l] == 0) shift[l] = length;
         const double d = length - shift[l];
         s[l] += d;
         s2[l] += d * d;
+        ++seen[l];
       }
       px = qx;
       py = qy;
       pz = z;
+      previous = true;
     }
   }
   double total = 0.0;
+  int used = 0;
   for (int l = 0; l < links; ++l) {
-    const double mean_d = s[l] / frames_;
-    const double var = std::max(0.0, s2[l] / frames_ - mean_d * mean_d);
+    if (seen[l] < 2) continue;
+    const double mean_d = s[l] / seen[l];
+    const double var = std::max(0.0, s2[l] / seen[l] - mean_d * mean_d);
     const double mean = shift[l] + mean_d;
     if (!(mean > 0.0)) return kInf;
     total += var / (mean * mean);
+    ++used;
   }
-  return total / links;
+  return used > 0 ? total / used : kInf;
 }
 
 EquationCount CountUnknownsAndEquations(int num_links, int num_frames,

@@ -49,9 +49,10 @@ void Project(const Camera& c, const T& X, const T& Y, const T& Z, T* uv) {
   uv[1] = c.fy * yd + c.cy;
 }
 
-// Predicted pixels of one frame's K+1 joints. g = [nx, ny, L_1..L_K],
-// l = [a, b, theta_1..theta_K]. Returns the smallest depth.
-template <int K, typename T>
+// Predicted pixels of one frame's K+1 joints. g = [nx, ny, L_1..L_K, s,
+// o_1..o_K] (in-plane lengths, reference scale, joint offsets along the
+// unit normal), l = [a, b, theta_1..theta_K]. Returns the smallest depth.
+template <int K, bool X, typename T>
 double PredictFrame(const T* g, const T* l, const Camera& camera, T* uv) {
   using std::cos;
   using std::sin;
@@ -65,29 +66,87 @@ double PredictFrame(const T* g, const T* l, const Camera& camera, T* uv) {
   const T e1x = 1.0 / q, e1z = -nx / q;  // e1y = 0
   const T w = 1.0 / (sqrt(s2) * q);
   const T e2x = -nx * ny * w, e2y = q2 * w, e2z = -ny * w;
-  T X = nx * inv_s2 + l[0] * e1x + l[1] * e2x;
-  T Y = ny * inv_s2 + l[1] * e2y;
-  T Z = inv_s2 + l[0] * e1z + l[1] * e2z;
-  double min_depth = ValueOf(Z);
-  Project(camera, X, Y, Z, uv);
+  T Xc = nx * inv_s2 + l[0] * e1x + l[1] * e2x;
+  T Yc = ny * inv_s2 + l[1] * e2y;
+  T Zc = inv_s2 + l[0] * e1z + l[1] * e2z;
+  double min_depth = ValueOf(Zc);
+  Project(camera, Xc, Yc, Zc, uv);
+  T inv_norm = T(0.0);  // unit normal = (nx, ny, 1) / |n_u|
+  if constexpr (X) inv_norm = 1.0 / sqrt(s2);
   for (int k = 0; k < K; ++k) {
     const T c = cos(l[2 + k]), s = sin(l[2 + k]);
     const T& length = g[2 + k];
-    X = X + length * (c * e1x + s * e2x);
-    Y = Y + length * (s * e2y);
-    Z = Z + length * (c * e1z + s * e2z);
-    min_depth = std::min(min_depth, ValueOf(Z));
-    Project(camera, X, Y, Z, uv + 2 * (k + 1));
+    Xc = Xc + length * (c * e1x + s * e2x);
+    Yc = Yc + length * (s * e2y);
+    Zc = Zc + length * (c * e1z + s * e2z);
+    if constexpr (X) {
+      const T* offset = g + 3 + K;
+      const T step = (offset[k] - (k > 0 ? offset[k - 1] : T(0.0))) * inv_norm;
+      Xc = Xc + step * nx;
+      Yc = Yc + step * ny;
+      Zc = Zc + step;
+    }
+    min_depth = std::min(min_depth, ValueOf(Zc));
+    Project(camera, Xc, Yc, Zc, uv + 2 * (k + 1));
   }
   return min_depth;
 }
 
-template <int K>
+// Residuals of one frame's priors (see ChainPriors): rows 0-1 pull the
+// first joint towards the foot of the perpendicular from s * target, rows
+// 2.. pull each link's angle to its target. `w_origin` / `w_angle[k]` are 0
+// for absent priors (the rows are then 0).
+template <int K, typename T>
+void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
+                double w_origin, const double* angle_target,
+                const double* w_angle, T* r) {
+  using std::sqrt;
+  if (w_origin > 0.0) {
+    const T& nx = g[0];
+    const T& ny = g[1];
+    const T& s = g[2 + K];
+    const T s2 = nx * nx + ny * ny + 1.0;
+    const T inv_s2 = 1.0 / s2;
+    const T q2 = nx * nx + 1.0;
+    const T q = sqrt(q2);
+    const T e1x = 1.0 / q, e1z = -nx / q;
+    const T w = 1.0 / (sqrt(s2) * q);
+    const T e2x = -nx * ny * w, e2y = q2 * w, e2z = -ny * w;
+    const T dx = s * target.x() - nx * inv_s2;
+    const T dy = s * target.y() - ny * inv_s2;
+    const T dz = s * target.z() - inv_s2;
+    const T a_t = dx * e1x + dz * e1z;
+    const T b_t = dx * e2x + dy * e2y + dz * e2z;
+    r[0] = (l[0] - a_t) * w_origin;
+    r[1] = (l[1] - b_t) * w_origin;
+  } else {
+    r[0] = T(0.0);
+    r[1] = T(0.0);
+  }
+  for (int k = 0; k < K; ++k) {
+    if (w_angle[k] > 0.0) {
+      const double turns =
+          std::round((ValueOf(l[2 + k]) - angle_target[k]) / (2.0 * M_PI));
+      r[2 + k] = (l[2 + k] - (angle_target[k] + 2.0 * M_PI * turns)) *
+                 w_angle[k];
+    } else {
+      r[2 + k] = T(0.0);
+    }
+  }
+}
+
+// X (extended): the reference scale s and the joint offsets are parameters
+// too; without them the problem is smaller and faster.
+template <int K, bool X>
 struct Problem {
-  static constexpr int G = 2 + K;        // global parameters
-  static constexpr int L = 2 + K;        // per-frame parameters
-  static constexpr int R = 2 * (K + 1);  // residuals per frame
+  // nx, ny, L_1..L_K [, s, o_1..o_K]
+  static constexpr int G = X ? 3 + 2 * K : 2 + K;
+  static constexpr int L = 2 + K;          // per-frame parameters
+  static constexpr int RP = 2 * (K + 1);   // pixel residuals per frame
+  static constexpr int R = RP + 2 + K;     // + prior residuals
   static constexpr int N = G + L;
+  static constexpr int kScale = 2 + K;     // index of s in the globals
+  static constexpr int kOffset = 3 + K;    // index of o_1
   using J = Jet<N>;
   using MatGG = Eigen::Matrix<double, G, G>;
   using MatGL = Eigen::Matrix<double, G, L>;
@@ -106,12 +165,49 @@ struct Problem {
     std::vector<MatLL> D;
     std::vector<VecL> gl;
   };
+  // Per frame: prior weights and targets (weights 0 = none).
+  struct FramePrior {
+    bool any = false;
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    double w_origin = 0.0;
+    double angle[K] = {};
+    double w_angle[K] = {};
+  };
 
   const ChainPixels& observed;
   const Camera& camera;
   bool free_global[G];
+  std::vector<FramePrior> priors;  // empty = none
+  int num_prior_terms = 0;
+  int num_visible = 0;
+  // Global prior lengths[0] = s * length_reference (0 = none).
+  double length_reference = 0.0;
+  double length_weight = 0.0;
 
-  Problem(const ChainPixels& obs, const Camera& cam, PlaneConstraint constraint)
+  // The global prior's residual and its derivatives by the globals.
+  double LengthResidual(const VecG& g, VecG* d = nullptr) const {
+    if (length_weight <= 0.0) {
+      if (d) d->setZero();
+      return 0.0;
+    }
+    if constexpr (!X) return 0.0;
+    const double s = g[kScale], o = g[kOffset];
+    const double l = std::sqrt(g[2] * g[2] + o * o);  // 3D first link
+    const double q = 1.0 / (s * length_reference);
+    if (d) {
+      d->setZero();
+      (*d)[2] = length_weight * q * g[2] / l;
+      (*d)[kOffset] = length_weight * q * o / l;
+      (*d)[kScale] = -length_weight * l * q / s;
+    }
+    return length_weight * (l * q - 1.0);
+  }
+
+  // Joint offsets: free, with a prior of sd offset_sd (plane units) each.
+  double offset_weight = 0.0;
+
+  Problem(const ChainPixels& obs, const Camera& cam, PlaneConstraint constraint,
+          const ChainPriors* prior, const RefineOptions* options = nullptr)
       : observed(obs), camera(cam) {
     for (int i = 0; i < G; ++i) free_global[i] = true;
     if (constraint == PlaneConstraint::kFrontoParallel) {
@@ -119,15 +215,80 @@ struct Problem {
     } else if (constraint == PlaneConstraint::kParallelToY) {
       free_global[1] = false;
     }
+    if constexpr (X) {
+      free_global[kScale] = false;
+      const bool offsets = options && options->joint_offsets;
+      for (int k = 0; k < K; ++k) free_global[kOffset + k] = offsets;
+      if (offsets) offset_weight = 1.0;  // set from the lengths in Refine
+      num_prior_terms += offsets ? K : 0;
+    }
+    const int F = obs.num_frames();
+    for (int f = 0; f < F; ++f) {
+      for (int j = 0; j <= K; ++j) num_visible += obs.Visible(f, j);
+    }
+    if (!prior) return;
+    const bool has_origin =
+        static_cast<int>(prior->first_joint_target.size()) == F;
+    const bool has_angle =
+        static_cast<int>(prior->angle_target.size()) == F * K;
+    const bool has_angle_sd =
+        static_cast<int>(prior->angle_target_sd.size()) == F * K;
+    if (!has_origin && !has_angle) return;
+    priors.resize(F);
+    const double w_origin = prior->pixel_sd / prior->first_joint_sd;
+    const double w_angle = prior->pixel_sd / prior->angle_sd_rad;
+    for (int f = 0; f < F; ++f) {
+      FramePrior& p = priors[f];
+      if (has_origin && prior->first_joint_target[f].allFinite()) {
+        if constexpr (X) {
+          p.any = true;
+          p.target = prior->first_joint_target[f];
+          p.w_origin = w_origin;
+          free_global[kScale] = true;
+          num_prior_terms += 2;
+        }
+      }
+      for (int k = 0; k < K; ++k) {
+        const double t = has_angle ? prior->angle_target[f * K + k] : NAN;
+        if (std::isfinite(t)) {
+          const double sd = has_angle_sd ? prior->angle_target_sd[f * K + k]
+                                         : NAN;
+          p.any = true;
+          p.angle[k] = t;
+          p.w_angle[k] =
+              std::isfinite(sd) && sd > 0.0 ? prior->pixel_sd / sd : w_angle;
+          ++num_prior_terms;
+        }
+      }
+    }
   }
 
   int frames() const { return observed.num_frames(); }
+
+  void SetLengthPrior(const ChainPriors* prior) {
+    if constexpr (!X) return;
+    if (!prior || !free_global[kScale] ||
+        !(prior->first_length_reference > 0.0) ||
+        !(prior->first_length_sd > 0.0)) {
+      return;
+    }
+    length_reference = prior->first_length_reference;
+    length_weight = prior->pixel_sd / prior->first_length_sd;
+    ++num_prior_terms;
+  }
 
   static State FromModel(const ChainModel& m) {
     State s;
     s.global[0] = m.plane.nx;
     s.global[1] = m.plane.ny;
     for (int k = 0; k < K; ++k) s.global[2 + k] = m.lengths[k];
+    if constexpr (X) {
+      s.global[kScale] = m.reference_scale;
+      for (int k = 0; k < K; ++k) {
+        s.global[kOffset + k] =
+            static_cast<int>(m.offsets.size()) == K ? m.offsets[k] : 0.0;
+      }
+    }
     s.local.resize(m.num_frames());
     for (int f = 0; f < m.num_frames(); ++f) {
       s.local[f][0] = m.origin[f].x();
@@ -139,6 +300,11 @@ struct Problem {
   static void ToModel(const State& s, ChainModel* m) {
     m->plane = {s.global[0], s.global[1]};
     m->lengths.resize(K);
+    if constexpr (X) {
+      m->reference_scale = s.global[kScale];
+      m->offsets.resize(K);
+      for (int k = 0; k < K; ++k) m->offsets[k] = s.global[kOffset + k];
+    }
     m->origin.resize(s.local.size());
     m->angles.resize(s.local.size() * K);
     for (int k = 0; k < K; ++k) m->lengths[k] = s.global[2 + k];
@@ -148,40 +314,71 @@ struct Problem {
     }
   }
 
-  // 1/2 sum of squared residuals; +inf when a point is behind the camera.
-  double Cost(const State& s) const {
-    double cost = 0.0;
-    double uv[R];
-    for (int f = 0; f < frames(); ++f) {
-      if (PredictFrame<K, double>(s.global.data(), s.local[f].data(), camera,
-                                  uv) < kMinDepth) {
-        return kInf;
-      }
-      for (int j = 0; j <= K; ++j) {
+  // All residuals of frame f; returns the smallest depth.
+  template <typename T>
+  double FrameResiduals(const T* g, const T* l, int f, T* r) const {
+    T uv[RP];
+    const double min_depth = PredictFrame<K, X, T>(g, l, camera, uv);
+    for (int j = 0; j <= K; ++j) {
+      if (observed.Visible(f, j)) {
         const Eigen::Vector2d& p = observed.pixel(f, j);
-        const double du = uv[2 * j] - p.x(), dv = uv[2 * j + 1] - p.y();
-        cost += du * du + dv * dv;
+        r[2 * j] = uv[2 * j] - p.x();
+        r[2 * j + 1] = uv[2 * j + 1] - p.y();
+      } else {
+        r[2 * j] = T(0.0);
+        r[2 * j + 1] = T(0.0);
       }
     }
-    return 0.5 * cost;
+    if (!priors.empty() && priors[f].any) {
+      const FramePrior& p = priors[f];
+      // (The origin prior reads s = g[2 + K]: only with X.)
+      PriorFrame<K, T>(g, l, p.target, X ? p.w_origin : 0.0, p.angle,
+                       p.w_angle, r + RP);
+    } else {
+      for (int i = RP; i < R; ++i) r[i] = T(0.0);
+    }
+    return min_depth;
+  }
+
+  // 1/2 sum of squared residuals; +inf when a point is behind the camera.
+  // `prior_cost` (optional) gets the priors' part.
+  double Cost(const State& s, double* prior_cost = nullptr) const {
+    double cost = 0.0, prior = 0.0;
+    double r[R];
+    for (int f = 0; f < frames(); ++f) {
+      if (FrameResiduals<double>(s.global.data(), s.local[f].data(), f, r) <
+          kMinDepth) {
+        return kInf;
+      }
+      for (int i = 0; i < RP; ++i) cost += r[i] * r[i];
+      for (int i = RP; i < R; ++i) prior += r[i] * r[i];
+    }
+    const double lr = LengthResidual(s.global);
+    prior += lr * lr;
+    if constexpr (X) {
+      if (offset_weight > 0.0) {
+        for (int k = 0; k < K; ++k) {
+          const double r = offset_weight * s.global[kOffset + k];
+          prior += r * r;
+        }
+      }
+    }
+    if (prior_cost) *prior_cost = 0.5 * prior;
+    return 0.5 * (cost + prior);
   }
 
   // Residuals and Jacobian blocks of one frame.
   void FrameJacobian(const State& s, int f, Eigen::Matrix<double, R, 1>* r,
                      Eigen::Matrix<double, R, G>* jg,
                      Eigen::Matrix<double, R, L>* jl) const {
-    J g[G], l[L], uv[R];
+    J g[G], l[L], res[R];
     for (int i = 0; i < G; ++i) g[i] = J(s.global[i], i);
     for (int i = 0; i < L; ++i) l[i] = J(s.local[f][i], G + i);
-    PredictFrame<K, J>(g, l, camera, uv);
-    for (int j = 0; j <= K; ++j) {
-      const Eigen::Vector2d& p = observed.pixel(f, j);
-      (*r)[2 * j] = uv[2 * j].a - p.x();
-      (*r)[2 * j + 1] = uv[2 * j + 1].a - p.y();
-    }
+    FrameResiduals<J>(g, l, f, res);
     for (int i = 0; i < R; ++i) {
-      jg->row(i) = uv[i].v.template head<G>().transpose();
-      jl->row(i) = uv[i].v.template tail<L>().transpose();
+      (*r)[i] = res[i].a;
+      jg->row(i) = res[i].v.template head<G>().transpose();
+      jl->row(i) = res[i].v.template tail<L>().transpose();
     }
     for (int i = 0; i < G; ++i) {
       if (!free_global[i]) jg->col(i).setZero();
@@ -207,6 +404,25 @@ struct Problem {
       n->B[f].noalias() = jg.transpose() * jl;
       n->D[f].noalias() = jl.transpose() * jl;
       n->gl[f].noalias() = jl.transpose() * r;
+    }
+    if (length_weight > 0.0) {
+      VecG d;
+      const double lr = LengthResidual(s.global, &d);
+      for (int i = 0; i < G; ++i) {
+        if (!free_global[i]) d[i] = 0.0;
+      }
+      cost += 0.5 * lr * lr;
+      n->A.noalias() += d * d.transpose();
+      n->gg.noalias() += d * lr;
+    }
+    if (X && offset_weight > 0.0) {
+      for (int k = 0; k < K; ++k) {
+        const int i = std::min(kOffset + k, G - 1);
+        const double r = offset_weight * s.global[i];
+        cost += 0.5 * r * r;
+        n->A(i, i) += offset_weight * offset_weight;
+        n->gg[i] += offset_weight * r;
+      }
     }
     return cost;
   }
@@ -251,6 +467,7 @@ struct Problem {
       delta->local[f] =
           dinv[f].solve(-n.gl[f] - n.B[f].transpose() * delta->global);
       const VecL& dl = delta->local[f];
+      if (!dl.allFinite()) return false;
       pred -= n.gl[f].dot(dl) + delta->global.dot(n.B[f] * dl) +
               0.5 * dl.dot(n.D[f] * dl);
     }
@@ -302,19 +519,27 @@ double NormalSdDeg(const Plane& plane, const Eigen::Matrix2d& cov) {
   return std::sqrt(std::max(0.0, var)) * kDegPerRad;
 }
 
-template <int K>
+template <int K, bool X>
 RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
                      PlaneConstraint constraint, const RefineOptions& options,
-                     ChainModel* model) {
-  using P = Problem<K>;
-  P problem(observed, camera, constraint);
+                     ChainModel* model, const ChainPriors* priors) {
+  using P = Problem<K, X>;
+  P problem(observed, camera, constraint, priors, &options);
+  problem.SetLengthPrior(priors);
+  if (problem.offset_weight > 0.0) {
+    // sd of a joint offset: a fraction of the first link.
+    problem.offset_weight =
+        (priors ? priors->pixel_sd : 0.5) /
+        std::max(options.offset_sd * std::abs(model->lengths[0]), 1e-9);
+  }
   RefineSummary summary;
   const int F = observed.num_frames();
-  summary.num_residuals = 2 * (K + 1) * F;
+  summary.num_residuals = 2 * problem.num_visible + problem.num_prior_terms;
   int free_globals = 0;
   for (int i = 0; i < P::G; ++i) free_globals += problem.free_global[i];
   summary.num_parameters = free_globals + P::L * F;
 
+  const ChainModel start = *model;
   typename P::State state = P::FromModel(*model);
   typename P::Normal normal;
   double cost = problem.BuildNormal(state, &normal);
@@ -400,10 +625,18 @@ RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
   }
   P::ToModel(state, model);
   summary.final_cost = cost;
-  const int points = (K + 1) * F;
-  summary.initial_rms_px =
-      points > 0 ? std::sqrt(2.0 * summary.initial_cost / points) : 0.0;
-  summary.final_rms_px = points > 0 ? std::sqrt(2.0 * cost / points) : 0.0;
+  const int points = problem.num_visible;
+  double initial_prior = 0.0, final_prior = 0.0;
+  const double initial_total = problem.Cost(P::FromModel(start), &initial_prior);
+  problem.Cost(state, &final_prior);
+  summary.final_prior_cost = std::isfinite(cost) ? final_prior : 0.0;
+  auto rms = [&](double total, double prior) {
+    return points > 0 && std::isfinite(total)
+               ? std::sqrt(std::max(0.0, 2.0 * (total - prior)) / points)
+               : (points > 0 ? kInf : 0.0);
+  };
+  summary.initial_rms_px = rms(initial_total, initial_prior);
+  summary.final_rms_px = rms(cost, final_prior);
   const int redundancy = summary.num_residuals - summary.num_parameters;
   if (redundancy > 0 && std::isfinite(cost)) {
     problem.BuildNormal(state, &normal);
@@ -418,28 +651,48 @@ RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
 }
 
 template <int K>
+RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
+                     PlaneConstraint constraint, const RefineOptions& options,
+                     ChainModel* model, const ChainPriors* priors) {
+  bool offsets = false;  // the model's (fixed unless joint_offsets)
+  for (double o : model->offsets) offsets = offsets || o != 0.0;
+  const bool extended = options.joint_offsets || offsets ||
+                        (priors && priors->HasFirstJointTargets());
+  if (extended) {
+    return Refine<K, true>(observed, camera, constraint, options, model,
+                           priors);
+  }
+  return Refine<K, false>(observed, camera, constraint, options, model,
+                          priors);
+}
+
+template <int K>
 bool Residuals(const ChainPixels& observed, const Camera& camera,
                const ChainModel& model, Eigen::VectorXd* residuals,
                Eigen::MatrixXd* jacobian) {
-  using P = Problem<K>;
-  P problem(observed, camera, PlaneConstraint::kGeneral);
+  using P = Problem<K, false>;
+  P problem(observed, camera, PlaneConstraint::kGeneral, nullptr);
   const typename P::State s = P::FromModel(model);
   const int F = observed.num_frames();
-  residuals->resize(P::R * F);
-  if (jacobian) jacobian->setZero(P::R * F, P::G + P::L * F);
+  constexpr int RP = P::RP;   // pixel residuals per frame
+  constexpr int GP = 2 + K;  // public globals: nx, ny, L_1..L_K
+  residuals->resize(RP * F);
+  if (jacobian) jacobian->setZero(RP * F, GP + P::L * F);
   bool ok = true;
   Eigen::Matrix<double, P::R, 1> r;
   Eigen::Matrix<double, P::R, P::G> jg;
   Eigen::Matrix<double, P::R, P::L> jl;
   for (int f = 0; f < F; ++f) {
-    double uv[P::R];
-    ok = ok && PredictFrame<K, double>(s.global.data(), s.local[f].data(),
-                                       camera, uv) >= kMinDepth;
+    double uv[RP];
+    ok = ok && PredictFrame<K, false, double>(s.global.data(),
+                                              s.local[f].data(), camera,
+                                              uv) >= kMinDepth;
     problem.FrameJacobian(s, f, &r, &jg, &jl);
-    residuals->segment<P::R>(P::R * f) = r;
+    residuals->segment<RP>(RP * f) = r.template head<RP>();
     if (jacobian) {
-      jacobian->block<P::R, P::G>(P::R * f, 0) = jg;
-      jacobian->block<P::R, P::L>(P::R * f, P::G + P::L * f) = jl;
+      jacobian->block<RP, GP>(RP * f, 0) = jg.template topLeftCorner<RP, GP>();
+      jacobian->block<RP, P::L>(RP * f, GP + P::L * f) =
+          jl.template topRows<RP>();
     }
   }
   return ok;
@@ -453,6 +706,8 @@ void CheckModel(const ChainPixels& observed, const ChainModel& model) {
   }
   if (observed.num_joints != k + 1 ||
       observed.num_frames() != model.num_frames() ||
+      (!observed.visible.empty() &&
+       observed.visible.size() != observed.pixels.size()) ||
       static_cast<int>(model.angles.size()) != k * model.num_frames()) {
     throw std::invalid_argument("ChainModel and ChainPixels do not match");
   }
@@ -462,6 +717,9 @@ void CheckModel(const ChainPixels& observed, const ChainModel& model) {
 
 void RefineOptions::Check() const {
   if (max_iterations < 1) Bad("max_iterations", max_iterations, "must be >= 1");
+  if (!(offset_sd > 0.0) || !std::isfinite(offset_sd)) {
+    Bad("offset_sd", offset_sd, "must be > 0 (first-link lengths)");
+  }
   if (!(function_tolerance >= 0.0)) {
     Bad("function_tolerance", function_tolerance, "must be >= 0");
   }
@@ -534,9 +792,20 @@ std::vector<Eigen::Vector3d> ChainModel::Points(int frame) const {
   for (int i = 0; i < k; ++i) {
     const double a = angles[static_cast<size_t>(frame) * k + i];
     p += lengths[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
-    points[i + 1] = pf.CameraFromInPlane(p);
+    points[i + 1] = pf.CameraFromInPlane(p) + Offset(i + 1) * pf.normal;
   }
   return points;
+}
+
+double ChainModel::Offset(int joint) const {
+  return joint > 0 && joint <= static_cast<int>(offsets.size())
+             ? offsets[joint - 1]
+             : 0.0;
+}
+
+double ChainModel::LinkLength(int link) const {
+  const double o = Offset(link + 1) - Offset(link);
+  return std::sqrt(lengths[link] * lengths[link] + o * o);
 }
 
 bool InitialChainModel(const ChainRays& rays, const Plane& plane,
@@ -567,18 +836,30 @@ bool InitialChainModel(const ChainRays& rays, const Plane& plane,
   return true;
 }
 
+bool ChainPriors::HasFirstJointTargets() const {
+  for (const Eigen::Vector3d& t : first_joint_target) {
+    if (t.allFinite()) return true;
+  }
+  return false;
+}
+
 RefineSummary RefineChain(const ChainPixels& observed, const Camera& camera,
                           PlaneConstraint constraint,
-                          const RefineOptions& options, ChainModel* model) {
+                          const RefineOptions& options, ChainModel* model,
+                          const ChainPriors* priors) {
   options.Check();
   CheckModel(observed, *model);
+  if (priors && (!(priors->first_joint_sd > 0.0) ||
+                 !(priors->angle_sd_rad > 0.0) || !(priors->pixel_sd > 0.0))) {
+    throw std::invalid_argument("ChainPriors: standard deviations must be > 0");
+  }
   switch (model->num_links()) {
     case 1:
-      return Refine<1>(observed, camera, constraint, options, model);
+      return Refine<1>(observed, camera, constraint, options, model, priors);
     case 2:
-      return Refine<2>(observed, camera, constraint, options, model);
+      return Refine<2>(observed, camera, constraint, options, model, priors);
     default:
-      return Refine<3>(observed, camera, constraint, options, model);
+      return Refine<3>(observed, camera, constraint, options, model, priors);
   }
 }
 

@@ -190,19 +190,55 @@ TEST(Solver, MarkerStatusDecidesPointSource) {
   ankle->status[5] = MarkerStatus::kPredicted;  // pixel kept
   ankle->status[7] = MarkerStatus::kLost;
   ankle->pixel[7] = {NAN, NAN};
-  const SolveResult r = SolveTracks(leg.tracks, o.camera, AllFrames());
+  SolveOptions options = AllFrames();
+  options.known_thigh_length_m = o.thigh_m;
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, options);
   const WindowSolution& w = r.windows[0];
-  EXPECT_EQ(w.num_frames, o.frames - 2);  // frames 5 and 7 are not fitted
+  // Frames 5 and 7 are fitted on waist and knee; the ankle's link angle is
+  // interpolated there (the predicted pixel is not used).
+  EXPECT_EQ(w.num_frames, o.frames);
+  EXPECT_EQ(w.num_frames_all_detected, o.frames - 2);
   const JointTrajectory* a = r.trajectories.Find("right", "ankle");
   const JointTrajectory* k = r.trajectories.Find("right", "knee");
-  EXPECT_EQ(a->source[5], PointSource::kModel);
-  EXPECT_TRUE(a->camera[5].allFinite());
-  EXPECT_NEAR(w.normal.dot(a->camera[5]), w.d, 1e-9 * w.d);  // on the plane
-  EXPECT_EQ(a->source[7], PointSource::kMissing);
-  EXPECT_FALSE(a->camera[7].allFinite());
-  EXPECT_EQ(k->source[5], PointSource::kMeasured);
-  EXPECT_EQ(k->source[7], PointSource::kMeasured);
+  for (int f : {5, 7}) {
+    EXPECT_EQ(a->source[f], PointSource::kModel) << f;
+    ASSERT_TRUE(a->camera[f].allFinite()) << f;
+    EXPECT_NEAR(w.normal.dot(a->camera[f]), w.d, 1e-9 * w.d);  // on the plane
+    // Interpolated between its neighbours: near the truth (noise-free).
+    EXPECT_LT((a->camera[f] - leg.ankle[f]).norm() / o.thigh_m, 0.02) << f;
+    EXPECT_EQ(k->source[f], PointSource::kMeasured) << f;
+  }
   EXPECT_EQ(a->source[6], PointSource::kMeasured);
+}
+
+TEST(Solver, HiddenMarkerBeyondTheFillLimitIsLeftMissing) {
+  testing::SyntheticLegOptions o;
+  testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  MarkerTrack* ankle = leg.tracks.Find("right", "ankle");
+  SolveOptions options = AllFrames();
+  const int first = 10, last = first + options.max_fill_frames;  // one more
+  for (int f = first; f <= last; ++f) {
+    ankle->status[f] = MarkerStatus::kLost;
+    ankle->pixel[f] = {NAN, NAN};
+  }
+  const SolveResult r = SolveTracks(leg.tracks, o.camera, options);
+  const JointTrajectory* a = r.trajectories.Find("right", "ankle");
+  const JointTrajectory* k = r.trajectories.Find("right", "knee");
+  for (int f = first; f <= last; ++f) {
+    EXPECT_EQ(a->source[f], PointSource::kMissing) << f;
+    EXPECT_FALSE(a->camera[f].allFinite()) << f;
+    // The detected knee is still its ray on the window's plane.
+    EXPECT_EQ(k->source[f], PointSource::kMeasured) << f;
+  }
+  EXPECT_EQ(r.windows[0].num_frames, o.frames - (last - first + 1));
+  // One frame shorter: filled.
+  ankle->status[last] = MarkerStatus::kDetected;
+  ankle->pixel[last] = o.camera.PixelFromCamera(leg.ankle[last]);
+  const SolveResult filled = SolveTracks(leg.tracks, o.camera, options);
+  a = filled.trajectories.Find("right", "ankle");
+  for (int f = first; f < last; ++f) {
+    EXPECT_EQ(a->source[f], PointSource::kModel) << f;
+  }
 }
 
 TEST(Solver, TwoLegsGetEquallyLongThighs) {
@@ -336,6 +372,18 @@ TEST(SolveOptions, CheckNamesTheBadFieldAndValue) {
   o = SolveOptions();
   o.known_thigh_length_m = -0.4;
   EXPECT_NE(message(o).find("known_thigh_length_m = -0.4"), std::string::npos);
+  o = SolveOptions();
+  o.max_fill_frames = -1;
+  EXPECT_NE(message(o).find("max_fill_frames = -1"), std::string::npos);
+  o = SolveOptions();
+  o.pelvis_sd_thigh = 0;
+  EXPECT_NE(message(o).find("pelvis_sd_thigh = 0"), std::string::npos);
+  o = SolveOptions();
+  o.length_ratio_sd = -1;
+  EXPECT_NE(message(o).find("length_ratio_sd = -1"), std::string::npos);
+  o = SolveOptions();
+  o.refine.offset_sd = 0;
+  EXPECT_NE(message(o).find("offset_sd = 0"), std::string::npos);
   EXPECT_EQ(message(SolveOptions()), "");
 }
 

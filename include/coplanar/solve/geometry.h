@@ -61,6 +61,14 @@ bool IntersectRayPlane(const Plane& plane, const Eigen::Vector3d& ray,
 struct ChainRays {
   int num_joints = 0;
   std::vector<Eigen::Vector3d> rays;
+  // Per ray (frame-major): whether its marker was detected; empty = all.
+  // Rays of hidden markers are ignored (their values are unused).
+  std::vector<unsigned char> visible;
+
+  bool Visible(int frame, int joint) const {
+    return visible.empty() ||
+           visible[static_cast<size_t>(frame) * num_joints + joint] != 0;
+  }
 
   int num_links() const { return num_joints > 0 ? num_joints - 1 : 0; }
   int num_frames() const {
@@ -85,6 +93,9 @@ bool LinkLengthsOnPlane(const ChainRays& chain, const Plane& plane,
 
 // The rigidity criterion xi2 (eq. 12), scale-free: the mean over links of
 // var(L_j) / mean(L_j)^2 over frames j. +inf when the plane is infeasible.
+// With a visibility mask a link counts the frames where both its ends are
+// visible; links seen in fewer than 2 frames are left out (+inf when none
+// is left).
 double LengthCriterion(const ChainRays& chain, const Plane& plane,
                        double min_angle_deg = kDefaultMinRayPlaneAngleDeg);
 
@@ -119,6 +130,8 @@ class LengthCriterionEvaluator {
   int joints_ = 0;
   int frames_ = 0;
   std::vector<double> x_, y_, norm_;  // per ray (z = 1)
+  std::vector<unsigned char> visible_;  // per ray; empty = all
+  std::vector<int> link_frames_;        // per link: frames seen
   double sin_min_ = 0.0;
 };
 

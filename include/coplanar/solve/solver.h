@@ -70,8 +70,36 @@ struct SolveOptions {
   // between neighbouring windows costs as much as one unit of
   // log-likelihood (residual sum of squares / (2 sigma^2)), degrees.
   double continuity_sd_deg = 15.0;
+  // Rigidity across windows in that choice: the log of each link's length
+  // over the first link's departs from the clip's median by this sd.
+  double length_ratio_sd = 0.05;  // dimensionless (about 5 %), > 0
   unsigned long long seed = 1;        // seeds every window's GA
   double known_thigh_length_m = 0.0;  // metres; 0 = unknown -> unit "thigh"
+  // Hidden markers. A frame is fitted when at least two of a chain's joints
+  // are anchored (detected, or a waist placed by the pelvis prior); a hidden
+  // middle joint follows from the link lengths, and a link whose angle no
+  // data give is interpolated from the nearest frames that see it (held for
+  // up to 2 frames at the ends) -- across at most this many frames.
+  int max_fill_frames = 8;       // frames, >= 0
+  double fill_angle_sd_deg = 6.0;  // prior sd of an interpolated angle, deg
+  // The pelvis prior: a leg's hidden waist lies near the foot of the
+  // perpendicular from the other leg's waist (solved first: the leg whose
+  // waist is detected most) onto its plane -- the hips sit on one line
+  // along the legs' (nearly parallel) plane normals. Its sd is a fraction
+  // of the thigh length (pelvis rotation and obliquity move it).
+  // Markers beside the joint centres (a lateral knee marker, a medial hip
+  // joint centre) move in parallel planes offset along the normal: each
+  // chosen window is refitted with joint offsets (RefineOptions::
+  // joint_offsets), kept when the Bayesian information criterion prefers
+  // them (WindowSolution::joint_offsets).
+  bool joint_offsets = true;
+  bool pelvis_prior = true;
+  double pelvis_sd_thigh = 0.05;  // thigh lengths, > 0
+  // With the pelvis prior, the legs' thighs are taken equally long (the
+  // scale that relates the legs), with this relative sd.
+  bool equal_legs = true;
+  double leg_length_sd = 0.03;  // relative, > 0
+  double prior_pixel_sd = 0.5;    // pixels a prior sd weighs as, > 0
   // Throws InputError naming the bad field and value.
   void Check() const;
 };
@@ -84,14 +112,23 @@ struct WindowSolution {
   int last_frame = 0;   // last row covered
   int first_frame_number = 0;  // tracks.frame[first_frame]
   int last_frame_number = 0;   // tracks.frame[last_frame]
-  int num_frames = 0;          // rows with every chain marker detected (fitted)
+  int num_frames = 0;  // rows fitted (at least two chain joints anchored)
+  int num_frames_all_detected = 0;  // of those, rows with every marker seen
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, z > 0
   double d = 0.0;              // plane: normal . X = d, output units
   double scale = 1.0;          // output units per plane unit (D = 1 / |n_u|)
   double cost = 0.0;           // final 1/2 sum of squared pixel residuals, px^2
   double xi = 0.0;             // alpha xi1 + beta xi2 at the final plane
   double rms_px = 0.0;         // RMS marker reprojection error, pixels
-  double normal_sd_deg = 0.0;  // standard deviation of the normal, degrees
+  // Standard deviation of the normal, degrees: the Gauss-Newton one
+  // (normal_sd_noise_deg) combined with half the change of the normal
+  // between the window's halves beyond what their noise explains (a leg
+  // leaving its plane), so it also covers model error.
+  double normal_sd_deg = 0.0;
+  double normal_sd_noise_deg = 0.0;  // from image noise alone, degrees
+  // Angle between the normals fitted to the window's two halves, degrees
+  // (NaN when the window is too short to split).
+  double normal_change_deg = NAN;
   // Cost of the other distinct minimum / cost of the chosen one (> 1: the
   // chosen one is better; < 1: chosen for continuity; +inf: no distinct
   // second minimum was found).
@@ -100,6 +137,9 @@ struct WindowSolution {
   GeneticSummary genetic;
   RefineSummary refine;
   std::vector<double> link_lengths;  // output units, one per chain link
+  // Offset of each joint after the first along the normal from the first
+  // joint's plane, output units (0 without RefineOptions::joint_offsets).
+  std::vector<double> joint_offsets;
 };
 
 struct SolveResult {

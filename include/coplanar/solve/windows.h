@@ -13,7 +13,7 @@ namespace coplanar {
 struct WindowOptions {
   int min_frames = 15;        // frames a new window starts with (raised to
                               // what the model needs: Table 1), >= 2
-  int max_frames = 90;        // longest window, frames; 0 = unlimited
+  int max_frames = 0;         // longest window, frames; 0 = unlimited
   int step_frames = 5;        // frames added per growth step, >= 1
   double threshold_px = 2.0;  // a window grows while its RMS marker
                               // reprojection error stays <= this, pixels

@@ -1,0 +1,50 @@
+#pragma once
+// Joint angles from 3D trajectories. Knee flexion: 0° with the leg straight,
+// positive when flexed (the Sports2D / gait-lab convention), i.e. the angle
+// between the thigh vector (waist→knee) and the shank vector (knee→ankle),
+// 180° minus the interior angle at the knee. Scale-free.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "coplanar/core/trajectories.h"
+
+namespace coplanar {
+
+struct AnglesOptions {
+  std::string waist = "waist";  // joint names (top to bottom)
+  std::string knee = "knee";
+  std::string ankle = "ankle";
+  // A link shorter than this (in the trajectories' unit) gives NaN: the
+  // angle of a degenerate link is undefined.
+  double min_link_length = 1e-9;
+};
+
+struct LegAngles {
+  std::string leg;
+  std::vector<double> knee_flexion_deg;  // per frame; NaN when undefined
+  std::vector<PointSource> source;       // worst source of the three joints
+};
+
+struct AnglesResult {
+  std::vector<int> frame;
+  std::vector<double> time_s;
+  std::vector<LegAngles> legs;
+  const LegAngles* Find(const std::string& leg) const;
+};
+
+// Flexion in degrees from three points; NaN when any is non-finite or a
+// link is shorter than `min_link_length`.
+double KneeFlexionDeg(const Eigen::Vector3d& waist, const Eigen::Vector3d& knee,
+                      const Eigen::Vector3d& ankle,
+                      double min_link_length = 1e-9);
+
+// Legs that have all three joints get an entry, in Legs() order.
+AnglesResult ComputeAngles(const Trajectories3D& trajectories,
+                           const AnglesOptions& options = {});
+
+// angles.csv: frame,time_s,leg,knee_flexion_deg[,source]. Throws InputError
+// naming the file when it cannot be written.
+void WriteAnglesCsv(const std::string& path, const AnglesResult& angles);
+
+}  // namespace coplanar

@@ -1,0 +1,57 @@
+#pragma once
+// OpenSim TRC writer (PathFileType 4, tab separated). Markers are named
+// `R.Waist`, `L.Knee`, ... (first letter of the leg, capitalised joint).
+// Missing points are empty fields, as OpenSim expects for gaps.
+#include <string>
+#include <vector>
+
+#include "coplanar/core/trajectories.h"
+
+namespace coplanar {
+
+enum class TrcAxes {
+  // x right, y up, z towards the camera: the camera frame turned 180° about
+  // x, so that y is up as OpenSim and Blender expect. (Right-handed.)
+  kYUp,
+  // The camera frame as in trajectories.csv: x right, y down, z forward.
+  kCamera,
+};
+
+struct TrcOptions {
+  TrcAxes axes = TrcAxes::kYUp;
+  double rate_hz = 0.0;  // DataRate; <= 0: from the time column
+  int digits = 6;        // significant digits of coordinates
+  // Written into the PathFileType line (the file's own name, by custom).
+  std::string file_name = "trajectories.trc";
+};
+
+// "R.Waist" from ("right", "waist"); unknown legs keep their name
+// ("third" -> "Third.Waist").
+std::string TrcMarkerName(const std::string& leg, const std::string& joint);
+
+// Units: "m" when the trajectories are in metres, else their relative unit
+// (e.g. "thigh"). Throws InputError naming the file on a write failure.
+void WriteTrc(const std::string& path, const Trajectories3D& trajectories,
+              const TrcOptions& options = {});
+
+// The parsed header of a TRC file and its data (tests; reading back).
+// Named apart from synth's ReadTrc(), which reads motion for synthesis.
+struct TrcFile {
+  int path_file_type = 0;
+  double data_rate = 0, camera_rate = 0;
+  int num_frames = 0, num_markers = 0;
+  std::string units;
+  double orig_data_rate = 0;
+  int orig_data_start_frame = 0, orig_num_frames = 0;
+  std::vector<std::string> markers;
+  std::vector<int> frame;
+  std::vector<double> time_s;
+  // rows[i][3*m + c]: coordinate c of marker m in row i; NaN for a gap.
+  std::vector<std::vector<double>> rows;
+};
+
+// Reads a TRC file (tab separated; CRLF tolerated; short rows padded with
+// gaps). Throws InputError naming the file and line on a malformed header.
+TrcFile ReadTrcFile(const std::string& path);
+
+}  // namespace coplanar

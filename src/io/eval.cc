@@ -1,0 +1,256 @@
+#include "coplanar/io/eval.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+#include "coplanar/io/angles.h"
+
+namespace coplanar {
+
+void EvalOptions::Check() const {
+  if (joints.size() < 2) {
+    throw InputError("EvalOptions.joints: needs at least 2 joints, got " +
+                     std::to_string(joints.size()));
+  }
+  if (!(truth_mm_per_unit > 0)) {
+    throw InputError("EvalOptions.truth_mm_per_unit: must be > 0, got " +
+                     std::to_string(truth_mm_per_unit));
+  }
+}
+
+const LegMetrics* EvalResult::Find(const std::string& leg) const {
+  for (const LegMetrics& l : legs) {
+    if (l.leg == leg) return &l;
+  }
+  return nullptr;
+}
+
+namespace {
+
+double Percent(int part, int whole) {
+  return whole > 0 ? 100.0 * part / whole : NAN;
+}
+
+LegMetrics EvaluateLeg(const Trajectories3D& truth,
+                       const Trajectories3D& estimate,
+                       const std::vector<std::pair<int, int>>& pairs,
+                       const std::string& leg, const EvalOptions& options) {
+  LegMetrics m;
+  m.leg = leg;
+  std::vector<const JointTrajectory*> t_joints, e_joints;
+  for (const std::string& joint : options.joints) {
+    const JointTrajectory* t = truth.Find(leg, joint);
+    const JointTrajectory* e = estimate.Find(leg, joint);
+    if (!t) throw InputError("truth has no " + leg + " " + joint);
+    if (!e) throw InputError("estimate has no " + leg + " " + joint);
+    t_joints.push_back(t);
+    e_joints.push_back(e);
+  }
+  const size_t nj = t_joints.size();
+  m.frames_truth = truth.num_frames();
+
+  // Coverage over the truth's frames (a frame absent from the estimate is
+  // not reconstructed).
+  std::map<int, int> estimate_row;
+  for (const auto& [ti, ei] : pairs) estimate_row[ti] = ei;
+  for (int ti = 0; ti < truth.num_frames(); ++ti) {
+    auto it = estimate_row.find(ti);
+    if (it == estimate_row.end()) continue;
+    const int ei = it->second;
+    bool all = true, measured = true;
+    for (size_t j = 0; j < nj; ++j) {
+      all = all && e_joints[j]->camera[ei].allFinite();
+      measured = measured && e_joints[j]->source[ei] == PointSource::kMeasured;
+    }
+    if (!all) continue;
+    ++m.frames_reconstructed;
+    if (measured) {
+      ++m.frames_measured;
+    } else {
+      ++m.frames_model;
+    }
+  }
+  m.coverage_pct = Percent(m.frames_reconstructed, m.frames_truth);
+  m.measured_pct = Percent(m.frames_measured, m.frames_truth);
+  m.model_pct = Percent(m.frames_model, m.frames_truth);
+
+  // Thigh lengths: mean over frames where both ends are finite.
+  auto mean_length = [&](const std::vector<const JointTrajectory*>& js, int n) {
+    double sum = 0;
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d& a = js[0]->camera[i];
+      const Eigen::Vector3d& b = js[1]->camera[i];
+      if (!a.allFinite() || !b.allFinite()) continue;
+      sum += (a - b).norm();
+      ++count;
+    }
+    return count ? sum / count : NAN;
+  };
+  m.true_thigh_length = mean_length(t_joints, truth.num_frames());
+  m.estimated_thigh_length = mean_length(e_joints, estimate.num_frames());
+
+  // Point pairs for the alignment.
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [ti, ei] : pairs) {
+    for (size_t j = 0; j < nj; ++j) {
+      const Eigen::Vector3d& t = t_joints[j]->camera[ti];
+      const Eigen::Vector3d& e = e_joints[j]->camera[ei];
+      if (!t.allFinite() || !e.allFinite()) continue;
+      if (options.measured_only &&
+          e_joints[j]->source[ei] != PointSource::kMeasured) {
+        continue;
+      }
+      src.push_back(e);
+      dst.push_back(t);
+    }
+  }
+  m.points_compared = static_cast<int>(src.size());
+  if (src.size() >= 3) {
+    Eigen::Matrix3Xd s(3, src.size()), d(3, dst.size());
+    for (size_t i = 0; i < src.size(); ++i) {
+      s.col(i) = src[i];
+      d.col(i) = dst[i];
+    }
+    const Eigen::Matrix4d dst_from_src = Eigen::umeyama(s, d, true);
+    if (dst_from_src.allFinite()) {
+      const Eigen::Matrix3d sr = dst_from_src.topLeftCorner<3, 3>();
+      const Eigen::Vector3d tr = dst_from_src.topRightCorner<3, 1>();
+      m.alignment_scale = std::cbrt(sr.determinant());
+      double sum = 0, worst = 0;
+      for (size_t i = 0; i < src.size(); ++i) {
+        const double e = (sr * s.col(i) + tr - d.col(i)).norm();
+        sum += e;
+        worst = std::max(worst, e);
+      }
+      const double mean = sum / src.size();
+      m.pmpjpe_mm = mean * options.truth_mm_per_unit;
+      m.pmpjpe_max_mm = worst * options.truth_mm_per_unit;
+      m.pmpjpe_pct_thigh = 100.0 * mean / m.true_thigh_length;
+    }
+  }
+
+  // Knee angle, no alignment (needs waist, knee, ankle).
+  if (nj >= 3) {
+    double sq = 0, bias = 0, worst = 0;
+    int n = 0;
+    for (const auto& [ti, ei] : pairs) {
+      if (options.measured_only) {
+        bool measured = true;
+        for (size_t j = 0; j < nj; ++j) {
+          measured =
+              measured && e_joints[j]->source[ei] == PointSource::kMeasured;
+        }
+        if (!measured) continue;
+      }
+      const double t =
+          KneeFlexionDeg(t_joints[0]->camera[ti], t_joints[1]->camera[ti],
+                         t_joints[2]->camera[ti]);
+      const double e =
+          KneeFlexionDeg(e_joints[0]->camera[ei], e_joints[1]->camera[ei],
+                         e_joints[2]->camera[ei]);
+      if (!std::isfinite(t) || !std::isfinite(e)) continue;
+      const double err = e - t;
+      sq += err * err;
+      bias += err;
+      worst = std::max(worst, std::fabs(err));
+      ++n;
+    }
+    m.knee_frames = n;
+    if (n > 0) {
+      m.knee_rmse_deg = std::sqrt(sq / n);
+      m.knee_bias_deg = bias / n;
+      m.knee_max_error_deg = worst;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+EvalResult Evaluate(const Trajectories3D& truth, const Trajectories3D& estimate,
+                    const EvalOptions& options) {
+  options.Check();
+  EvalResult result;
+  result.truth_unit = truth.unit;
+  result.estimate_unit = estimate.unit;
+  std::map<int, int> estimate_row_of_frame;
+  for (int i = 0; i < estimate.num_frames(); ++i) {
+    estimate_row_of_frame[estimate.frame[i]] = i;
+  }
+  std::vector<std::pair<int, int>> pairs;  // (truth row, estimate row)
+  for (int i = 0; i < truth.num_frames(); ++i) {
+    auto it = estimate_row_of_frame.find(truth.frame[i]);
+    if (it != estimate_row_of_frame.end()) pairs.emplace_back(i, it->second);
+  }
+  if (pairs.empty()) {
+    throw InputError("truth and estimate share no frame number");
+  }
+  result.frames_compared = static_cast<int>(pairs.size());
+  std::vector<std::string> legs = options.legs;
+  if (legs.empty()) legs = truth.Legs();
+  for (const std::string& leg : legs) {
+    result.legs.push_back(EvaluateLeg(truth, estimate, pairs, leg, options));
+  }
+  return result;
+}
+
+Json EvalResult::ToJson() const {
+  Json j = Json::Object();
+  j["truth_unit"] = truth_unit;
+  j["estimate_unit"] = estimate_unit;
+  j["frames_compared"] = frames_compared;
+  Json& legs_json = j["legs"] = Json::Array();
+  for (const LegMetrics& m : legs) {
+    Json l = Json::Object();
+    l["leg"] = m.leg;
+    l["frames_truth"] = m.frames_truth;
+    l["frames_reconstructed"] = m.frames_reconstructed;
+    l["frames_measured"] = m.frames_measured;
+    l["frames_model"] = m.frames_model;
+    l["coverage_pct"] = m.coverage_pct;
+    l["measured_pct"] = m.measured_pct;
+    l["model_pct"] = m.model_pct;
+    l["points_compared"] = m.points_compared;
+    l["pmpjpe_pct_thigh"] = m.pmpjpe_pct_thigh;
+    l["pmpjpe_mm"] = m.pmpjpe_mm;
+    l["pmpjpe_max_mm"] = m.pmpjpe_max_mm;
+    l["alignment_scale"] = m.alignment_scale;
+    l["true_thigh_length"] = m.true_thigh_length;
+    l["estimated_thigh_length"] = m.estimated_thigh_length;
+    l["knee_frames"] = m.knee_frames;
+    l["knee_rmse_deg"] = m.knee_rmse_deg;
+    l["knee_bias_deg"] = m.knee_bias_deg;
+    l["knee_max_error_deg"] = m.knee_max_error_deg;
+    legs_json.Push(std::move(l));
+  }
+  return j;
+}
+
+std::string EvalResult::Table() const {
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-7s %9s %9s %7s %10s %9s %10s %11s\n",
+                "leg", "coverage", "measured", "model", "P-MPJPE", "P-MPJPE",
+                "knee RMSE", "thigh");
+  s << line;
+  std::snprintf(line, sizeof(line), "%-7s %9s %9s %7s %10s %9s %10s %11s\n", "",
+                "%", "%", "%", "% thigh", "mm", "deg",
+                ("est " + estimate_unit).c_str());
+  s << line;
+  for (const LegMetrics& m : legs) {
+    std::snprintf(line, sizeof(line),
+                  "%-7s %9.1f %9.1f %7.1f %10.2f %9.1f %10.2f %11.4g\n",
+                  m.leg.c_str(), m.coverage_pct, m.measured_pct, m.model_pct,
+                  m.pmpjpe_pct_thigh, m.pmpjpe_mm, m.knee_rmse_deg,
+                  m.estimated_thigh_length);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace coplanar

@@ -1,0 +1,188 @@
+#include "coplanar/io/trc.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+
+namespace coplanar {
+
+std::string TrcMarkerName(const std::string& leg, const std::string& joint) {
+  auto capitalised = [](std::string s) {
+    if (!s.empty()) s[0] = static_cast<char>(std::toupper(s[0]));
+    return s;
+  };
+  std::string prefix;
+  if (leg == "right") {
+    prefix = "R";
+  } else if (leg == "left") {
+    prefix = "L";
+  } else {
+    prefix = capitalised(leg);
+  }
+  return prefix + "." + capitalised(joint);
+}
+
+namespace {
+
+std::string Fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
+  return buffer;
+}
+
+std::string Coordinate(double v, int digits) {
+  if (!std::isfinite(v)) return "";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, v);
+  return buffer;
+}
+
+double RateFromTimes(const std::vector<double>& t) {
+  if (t.size() < 2) return 0.0;
+  const double span = t.back() - t.front();
+  if (!(span > 0)) return 0.0;
+  return (t.size() - 1) / span;
+}
+
+}  // namespace
+
+void WriteTrc(const std::string& path, const Trajectories3D& t,
+              const TrcOptions& options) {
+  std::ofstream out(path);
+  if (!out) ThrowInputError(path, "cannot write file");
+  double rate = options.rate_hz > 0 ? options.rate_hz : RateFromTimes(t.time_s);
+  if (!(rate > 0)) rate = 1.0;  // one frame or no time: a harmless default
+  const int n_markers = static_cast<int>(t.joints.size());
+  out << "PathFileType\t4\t(X/Y/Z)\t" << options.file_name << "\n";
+  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+         "OrigDataStartFrame\tOrigNumFrames\n";
+  const int first_frame = t.num_frames() > 0 ? t.frame.front() + 1 : 1;
+  out << Fixed(rate, 2) << '\t' << Fixed(rate, 2) << '\t' << t.num_frames()
+      << '\t' << n_markers << '\t' << t.unit << '\t' << Fixed(rate, 2) << '\t'
+      << first_frame << '\t' << t.num_frames() << "\n";
+  out << "Frame#\tTime";
+  for (const JointTrajectory& j : t.joints) {
+    out << '\t' << TrcMarkerName(j.leg, j.joint) << "\t\t";
+  }
+  out << "\n\t";
+  for (int m = 1; m <= n_markers; ++m) {
+    out << "\tX" << m << "\tY" << m << "\tZ" << m;
+  }
+  out << "\n\n";
+  const double sign = options.axes == TrcAxes::kYUp ? -1.0 : 1.0;
+  for (int i = 0; i < t.num_frames(); ++i) {
+    // Frame# counts from 1 in TRC; keep the video's numbering (+1).
+    out << t.frame[i] + 1 << '\t' << Fixed(t.time_s[i], 6);
+    for (const JointTrajectory& j : t.joints) {
+      const Eigen::Vector3d& p = j.camera[i];
+      const bool ok = p.allFinite();
+      out << '\t' << (ok ? Coordinate(p.x(), options.digits) : "") << '\t'
+          << (ok ? Coordinate(sign * p.y(), options.digits) : "") << '\t'
+          << (ok ? Coordinate(sign * p.z(), options.digits) : "");
+    }
+    out << '\n';
+  }
+  if (!out) ThrowInputError(path, "write failed (disk full?)");
+}
+
+namespace {
+
+std::vector<std::string> SplitTabs(std::string line) {
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> fields;
+  std::string field;
+  for (char c : line) {
+    if (c == '\t') {
+      fields.push_back(field);
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  fields.push_back(field);
+  return fields;
+}
+
+std::string Trim(const std::string& s) {
+  size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+}  // namespace
+
+TrcFile ReadTrcFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) ThrowInputError(path, "cannot open TRC file");
+  TrcFile trc;
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](const std::string& what) {
+    ThrowInputError(path, "line " + std::to_string(line_no) + ": " + what);
+  };
+  auto next = [&]() {
+    if (!std::getline(in, line)) fail("unexpected end of TRC header");
+    ++line_no;
+    return SplitTabs(line);
+  };
+  auto number = [&](const std::string& text) {
+    std::string s = Trim(text);
+    char* end = nullptr;
+    double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end != '\0') fail("'" + s + "' is not a number");
+    return v;
+  };
+  auto f = next();
+  if (f.empty() || Trim(f[0]) != "PathFileType" || f.size() < 2) {
+    fail("not a TRC file (no PathFileType)");
+  }
+  trc.path_file_type = static_cast<int>(number(f[1]));
+  auto names = next();
+  auto values = next();
+  if (names.empty() || Trim(names[0]) != "DataRate") fail("no DataRate line");
+  for (size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    const std::string key = Trim(names[i]);
+    const std::string& v = values[i];
+    if (key == "DataRate") trc.data_rate = number(v);
+    if (key == "CameraRate") trc.camera_rate = number(v);
+    if (key == "NumFrames") trc.num_frames = static_cast<int>(number(v));
+    if (key == "NumMarkers") trc.num_markers = static_cast<int>(number(v));
+    if (key == "Units") trc.units = Trim(v);
+    if (key == "OrigDataRate") trc.orig_data_rate = number(v);
+    if (key == "OrigDataStartFrame") {
+      trc.orig_data_start_frame = static_cast<int>(number(v));
+    }
+    if (key == "OrigNumFrames")
+      trc.orig_num_frames = static_cast<int>(number(v));
+  }
+  auto header = next();
+  if (header.size() < 2 || Trim(header[0]) != "Frame#") fail("no Frame# line");
+  for (size_t i = 2; i < header.size(); ++i) {
+    std::string name = Trim(header[i]);
+    if (!name.empty()) trc.markers.push_back(name);
+  }
+  next();  // X1 Y1 Z1 ...
+  const size_t width = 3 * trc.markers.size();
+  while (std::getline(in, line)) {
+    ++line_no;
+    auto fields = SplitTabs(line);
+    if (fields.empty() || Trim(fields[0]).empty()) continue;  // blank line
+    trc.frame.push_back(static_cast<int>(number(fields[0])));
+    trc.time_s.push_back(fields.size() > 1 ? number(fields[1]) : NAN);
+    std::vector<double> row(width, NAN);
+    for (size_t c = 0; c < width && c + 2 < fields.size(); ++c) {
+      const std::string s = Trim(fields[c + 2]);
+      if (!s.empty()) row[c] = number(s);
+    }
+    trc.rows.push_back(std::move(row));
+  }
+  return trc;
+}
+
+}  // namespace coplanar

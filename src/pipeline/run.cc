@@ -1,0 +1,439 @@
+#include "coplanar/pipeline/run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
+#include "coplanar/core/progress.h"
+#include "coplanar/io/trc.h"
+#include "coplanar/version.h"
+#include "coplanar/video/video_reader.h"
+
+namespace coplanar {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+// Removes an output folder Run() created when it fails before committing
+// and leaves it empty (the user gave a new path: leave nothing behind).
+class CreatedFolderGuard {
+ public:
+  explicit CreatedFolderGuard(const std::string& dir) : dir_(dir) {
+    std::error_code ec;
+    existed_ = fs::exists(dir, ec);
+  }
+  ~CreatedFolderGuard() {
+    if (existed_ || keep_) return;
+    std::error_code ec;
+    if (fs::is_directory(dir_, ec) && fs::is_empty(dir_, ec)) {
+      fs::remove(dir_, ec);
+    }
+  }
+  void Keep() { keep_ = true; }
+
+ private:
+  std::string dir_;
+  bool existed_ = false;
+  bool keep_ = false;
+};
+
+// Rows where every marker of `leg` is detected.
+int FullyDetectedFrames(const Tracks2D& tracks, const std::string& leg) {
+  int count = 0;
+  for (int i = 0; i < tracks.num_frames(); ++i) {
+    bool all = true, any = false;
+    for (const MarkerTrack& m : tracks.markers) {
+      if (m.leg != leg) continue;
+      any = true;
+      all = all && m.status[i] == MarkerStatus::kDetected;
+    }
+    count += any && all;
+  }
+  return count;
+}
+
+int DetectedMarkerFrames(const Tracks2D& tracks) {
+  int count = 0;
+  for (const MarkerTrack& m : tracks.markers) {
+    for (MarkerStatus s : m.status) count += s == MarkerStatus::kDetected;
+  }
+  return count;
+}
+
+// Links of a leg from its joints top to bottom.
+std::vector<std::pair<std::string, std::string>> LinksOf(
+    const LegMarkers& leg) {
+  std::vector<std::pair<std::string, std::string>> links;
+  for (size_t i = 0; i + 1 < leg.joints.size(); ++i) {
+    links.emplace_back(leg.joints[i], leg.joints[i + 1]);
+  }
+  return links;
+}
+
+Json TracksReportJson(const Tracks2D& tracks) {
+  Json j = Json::Object();
+  for (const std::string& leg : tracks.Legs()) {
+    Json& l = j[leg];
+    for (const MarkerTrack& m : tracks.markers) {
+      if (m.leg != leg) continue;
+      int det = 0, pred = 0, lost = 0;
+      for (MarkerStatus s : m.status) {
+        det += s == MarkerStatus::kDetected;
+        pred += s == MarkerStatus::kPredicted;
+        lost += s == MarkerStatus::kLost;
+      }
+      Json& mj = l[m.joint];
+      mj["detected"] = det;
+      mj["predicted"] = pred;
+      mj["lost"] = lost;
+    }
+    l["frames_all_detected"] = FullyDetectedFrames(tracks, leg);
+  }
+  return j;
+}
+
+Json WindowsJson(const std::vector<WindowSolution>& windows) {
+  Json arr = Json::Array();
+  for (const WindowSolution& w : windows) {
+    Json j = Json::Object();
+    j["leg"] = w.leg;
+    j["window"] = w.window;
+    j["first_frame"] = w.first_frame_number;
+    j["last_frame"] = w.last_frame_number;
+    j["frames_fitted"] = w.num_frames;
+    j["normal"] = Json::Numbers({w.normal.x(), w.normal.y(), w.normal.z()});
+    j["rms_px"] = w.rms_px;
+    j["normal_sd_deg"] = w.normal_sd_deg;
+    j["ambiguity_margin"] = w.ambiguity_margin;
+    j["link_lengths"] = Json::Numbers(w.link_lengths);
+    arr.Push(std::move(j));
+  }
+  return arr;
+}
+
+}  // namespace
+
+void RunOptions::Check() const {
+  if (video_path.empty()) throw InputError("missing input video");
+  if (out_dir.empty()) throw InputError("--out: an output folder is required");
+  const int cameras = !camera_path.empty() + (focal_px != 0) + (hfov_deg != 0);
+  if (cameras == 0) {
+    throw InputError(
+        "no camera: give --camera CAM.yml, or --focal-px F or --hfov DEG "
+        "without a calibration");
+  }
+  if (cameras > 1) {
+    throw InputError("give only one of --camera, --focal-px and --hfov");
+  }
+  if (focal_px != 0 && !(focal_px > 0 && std::isfinite(focal_px))) {
+    throw InputError("--focal-px: must be > 0 pixels, got " + Num(focal_px));
+  }
+  if (hfov_deg != 0 && !(hfov_deg > 0 && hfov_deg < 180)) {
+    throw InputError("--hfov: must be in (0, 180) degrees, got " +
+                     Num(hfov_deg));
+  }
+  if (thigh_length_m != 0 &&
+      !(thigh_length_m > 0 && std::isfinite(thigh_length_m))) {
+    throw InputError("--thigh-length: must be > 0 metres, got " +
+                     Num(thigh_length_m));
+  }
+  if (model != "two-link" && model != "single-link") {
+    throw InputError("--model: '" + model +
+                     "' is not a model (two-link|single-link)");
+  }
+  overlay.Check();
+  if (write_animation) animation.Check();
+  video.Check();
+  anchor.Check();
+}
+
+Camera ResolveCamera(const RunOptions& options, int width, int height,
+                     std::string* source) {
+  Camera camera;
+  if (!options.camera_path.empty()) {
+    camera = Camera::Load(options.camera_path);
+    if (camera.width > 0 && camera.height > 0 &&
+        (camera.width != width || camera.height != height)) {
+      ThrowInputError(options.camera_path,
+                      "camera is for " + std::to_string(camera.width) + "x" +
+                          std::to_string(camera.height) + " images but " +
+                          options.video_path + " is " + std::to_string(width) +
+                          "x" + std::to_string(height));
+    }
+    if (camera.width <= 0 || camera.height <= 0) {
+      camera.width = width;
+      camera.height = height;
+    }
+    if (source) *source = "file";
+    return camera;
+  }
+  if (options.focal_px > 0) {
+    camera = Camera::FromFocal(width, height, options.focal_px);
+    if (source) *source = "focal-px";
+  } else {
+    camera = Camera::FromHorizontalFov(width, height, options.hfov_deg);
+    if (source) *source = "hfov";
+  }
+  camera.Check(options.focal_px > 0 ? "--focal-px" : "--hfov");
+  return camera;
+}
+
+RunResult Run(const RunOptions& options) {
+  options.Check();
+  using Clock = std::chrono::steady_clock;
+  RunResult result;
+  RunSummary& summary = result.summary;
+  summary.version = COPLANAR_VERSION;
+  summary.command = options.command_line;
+  summary.input_path = options.video_path;
+  summary.model = options.model;
+  summary.seed = options.seed;
+
+  // --- Inputs first: nothing is created before they are known good. ---
+  result.markers = options.markers_path.empty()
+                       ? MarkerSet::Default()
+                       : MarkerSet::Load(options.markers_path);
+  {
+    VideoReader probe(options.video_path);
+    summary.width = probe.width();
+    summary.height = probe.height();
+    summary.fps = probe.fps();
+    summary.frames = probe.frame_count();
+  }
+  result.camera = ResolveCamera(options, summary.width, summary.height,
+                                &summary.camera_source);
+  summary.camera = result.camera;
+  summary.camera_path = options.camera_path;
+  if (summary.camera_source != "file") {
+    const std::string w =
+        "no calibration: camera from " +
+        std::string(summary.camera_source == "hfov" ? "--hfov" : "--focal-px") +
+        " (focal " + Num(result.camera.fx) +
+        " px, principal point at the centre, no distortion); the 3D accuracy "
+        "depends on how close this is to the real lens";
+    Warn(w);
+    summary.warnings.push_back(w);
+  }
+
+  SolveOptions solve_options = options.solve;
+  solve_options.model = LegModelFromString(options.model);
+  solve_options.seed = options.seed;
+  solve_options.known_thigh_length_m = options.thigh_length_m;
+  if (!result.markers.legs.empty()) {
+    solve_options.links = LinksOf(result.markers.legs.front());
+  }
+  solve_options.Check();
+
+  CreatedFolderGuard folder_guard(options.out_dir);
+  OutputDir out(options.out_dir);  // throws when not writable
+
+  // --- Pass 1: decode, detect, track, label. ---
+  TrackVideoOptions track_options = options.track;
+  track_options.markers = result.markers;
+  track_options.progress = options.progress && !IsQuiet();
+  track_options.Check();
+  if (!IsQuiet()) Info("pass 1: decode, detect, track " + options.video_path);
+  TrackVideoResult tracked = TrackVideo(options.video_path, track_options);
+  result.tracks = std::move(tracked.tracks);
+  const Tracks2D& tracks = result.tracks;
+  summary.timings.push_back(
+      {"decode", tracked.seconds_decode, tracks.num_frames()});
+  summary.timings.push_back(
+      {"detect", tracked.seconds_detect, tracks.num_frames()});
+  summary.timings.push_back(
+      {"track", tracked.seconds_track, tracks.num_frames()});
+  if (summary.fps <= 0 && tracks.fps > 0) summary.fps = tracks.fps;
+  summary.frames = tracks.num_frames();
+  if (tracks.num_frames() == 0) {
+    ThrowInputError(options.video_path, "no frame could be decoded");
+  }
+
+  // The solver needs a leg with every marker seen in a few frames (paper
+  // Table 1: two links in one plane need 3 frames, one link 4); without one
+  // the video has no usable markers. Other legs are the solver's to judge
+  // (hidden markers are filled from the model and the other leg).
+  const int min_frames = solve_options.model == LegModel::kSingleLink ? 4 : 3;
+  int best_leg_frames = 0;
+  for (const std::string& leg : tracks.Legs()) {
+    best_leg_frames =
+        std::max(best_leg_frames, FullyDetectedFrames(tracks, leg));
+  }
+  if (best_leg_frames < min_frames) {
+    ThrowInputError(
+        options.video_path,
+        "no markers found (" + std::to_string(DetectedMarkerFrames(tracks)) +
+            " marker detections in " + std::to_string(tracks.num_frames()) +
+            " frames; no leg had all its markers in " +
+            std::to_string(min_frames) +
+            " frames); check the colours with --markers");
+  }
+
+  // --- Solve (on the tracks alone). ---
+  if (!IsQuiet()) Info("solving planes and 3D per window");
+  auto t_solve = Clock::now();
+  try {
+    result.solve = SolveTracks(tracks, result.camera, solve_options);
+  } catch (const InputError& e) {
+    ThrowInputError(options.video_path, e.what());
+  }
+  summary.timings.push_back({"solve", Seconds(t_solve), tracks.num_frames()});
+  Trajectories3D& trajectories = result.solve.trajectories;
+  // Every leg and joint of the tracks appears in the outputs (NaN when the
+  // solver left it out).
+  for (const MarkerTrack& m : tracks.markers) {
+    if (!trajectories.Find(m.leg, m.joint)) trajectories.Add(m.leg, m.joint);
+  }
+  // Guard: model points resting on extrapolations alone become NaN.
+  AnchorReport anchor;
+  if (!result.markers.legs.empty()) {
+    anchor =
+        DropUnanchoredModelPoints(tracks, result.markers.legs.front().joints,
+                                  options.anchor, &trajectories);
+  }
+  summary.extra["unanchored_model_points_dropped"] = anchor.dropped;
+  summary.units = trajectories.unit;
+  if (trajectories.unit == "m") {
+    summary.units_note = "metres: the mean thigh (waist-knee) length is " +
+                         Num(options.thigh_length_m) + " m (--thigh-length)";
+  } else {
+    summary.units_note =
+        "relative: 1 = the clip's mean thigh (waist-knee) length; give "
+        "--thigh-length METRES for metres";
+  }
+
+  // --- Angles and files. ---
+  auto t_write = Clock::now();
+  AnglesOptions angle_options;
+  if (!result.markers.legs.empty() &&
+      result.markers.legs.front().joints.size() >= 3) {
+    const auto& j = result.markers.legs.front().joints;
+    angle_options.waist = j[0];
+    angle_options.knee = j[1];
+    angle_options.ankle = j[2];
+  }
+  result.angles = ComputeAngles(trajectories, angle_options);
+  for (const std::string& leg : tracks.Legs()) {
+    std::vector<double> rms;
+    for (const WindowSolution& w : result.solve.windows) {
+      if (w.leg == leg) rms.push_back(w.rms_px);
+    }
+    summary.legs.push_back(SummariseLeg(trajectories, result.angles, leg, rms,
+                                        angle_options.waist, angle_options.knee,
+                                        angle_options.ankle));
+  }
+  auto stage = [&](const std::string& name) {
+    summary.outputs.push_back(name);
+    return out.Stage(name);
+  };
+  WriteTracksCsv(stage("tracks2d.csv"), tracks);
+  WriteTrajectoriesCsv(stage("trajectories.csv"), trajectories);
+  WritePlanesCsv(stage("planes.csv"), result.solve.windows);
+  WriteAnglesCsv(stage("angles.csv"), result.angles);
+  TrcOptions trc = options.trc;
+  if (trc.rate_hz <= 0) trc.rate_hz = summary.fps;
+  WriteTrc(stage("trajectories.trc"), trajectories, trc);
+  result.markers.Save(stage("markers.yml"));
+  result.camera.Save(stage("camera.yml"));
+  summary.timings.push_back({"write", Seconds(t_write), 0});
+
+  // --- Pass 2: decode again, draw, encode. ---
+  if (options.write_overlay) {
+    if (!IsQuiet()) Info("pass 2: overlay.mp4");
+    auto t_render = Clock::now();
+    VideoReader reader(options.video_path);
+    const double fps = reader.fps() > 0 ? reader.fps()
+                       : tracks.fps > 0 ? tracks.fps
+                                        : 30.0;
+    OverlayRenderer renderer(tracks, &trajectories, &result.angles,
+                             result.camera, result.markers, options.overlay);
+    // yuv420p needs an even size: an odd video gets its last row/column
+    // cropped in the overlay.
+    const int w = reader.width() & ~1, h = reader.height() & ~1;
+    VideoWriter writer(stage("overlay.mp4"), w, h, fps, options.video);
+    std::unique_ptr<AnimationRenderer> animation;
+    std::unique_ptr<VideoWriter> animation_writer;
+    std::map<int, int> traj_row;
+    if (options.write_animation) {
+      animation = std::make_unique<AnimationRenderer>(
+          trajectories, result.markers, options.animation);
+      animation_writer = std::make_unique<VideoWriter>(
+          stage("animation.mp4"), options.animation.width,
+          options.animation.height, fps, options.video);
+      for (int i = 0; i < trajectories.num_frames(); ++i) {
+        traj_row[trajectories.frame[i]] = i;
+      }
+    }
+    Progress progress("render", tracks.num_frames());
+    VideoFrame frame;
+    long n = 0;
+    while (reader.Read(&frame)) {
+      renderer.Draw(frame.index, &frame.bgr);
+      if (frame.bgr.cols != w || frame.bgr.rows != h) {
+        writer.Write(frame.bgr(cv::Rect(0, 0, w, h)).clone());
+      } else {
+        writer.Write(frame.bgr);
+      }
+      if (animation) {
+        auto it = traj_row.find(frame.index);
+        animation_writer->Write(
+            animation->Render(it == traj_row.end() ? -1 : it->second));
+      }
+      progress.Update(++n);
+    }
+    writer.Close();
+    if (animation_writer) animation_writer->Close();
+    progress.Finish();
+    if (n != tracks.num_frames()) {
+      const std::string warn = "pass 2 decoded " + std::to_string(n) +
+                               " frames, pass 1 " +
+                               std::to_string(tracks.num_frames());
+      Warn(warn);
+      summary.warnings.push_back(warn);
+    }
+    summary.timings.push_back({"render", Seconds(t_render), n});
+  }
+
+  // --- summary.json, then everything appears at once. ---
+  summary.solver_report = result.solve.BriefReport();
+  Json& tracking = summary.extra["tracking"] = TracksReportJson(tracks);
+  {
+    const TrackReport& rep = tracked.report;
+    Json& found = tracking["legs_found"] = Json::Array();
+    for (const std::string& l : rep.legs_found) found.Push(l);
+    Json& missing = tracking["legs_missing"] = Json::Array();
+    for (const std::string& l : rep.legs_missing) missing.Push(l);
+    Json& implausible = tracking["implausible_frames"] = Json::Object();
+    for (const auto& [leg, rows] : rep.implausible) {
+      implausible[leg] = static_cast<int>(rows.size());
+    }
+    tracking["full_frame_searches"] = rep.full_frame_searches;
+    tracking["window_searches"] = rep.window_searches;
+  }
+  summary.extra["windows"] = WindowsJson(result.solve.windows);
+  WriteSummaryJson(stage("summary.json"), summary);
+  out.Commit();
+  folder_guard.Keep();
+  for (const std::string& name : summary.outputs) {
+    result.files.push_back(out.Final(name));
+  }
+  return result;
+}
+
+}  // namespace coplanar
