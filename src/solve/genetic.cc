@@ -19,9 +19,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
-  std::ostringstream s;
-  s << "GeneticOptions." << field << " = " << value << ": " << rule;
-  throw InputError(s.str());
+  ThrowBadOption("GeneticOptions." + field, value, rule);
 }
 
 uint32_t GrayToBinary(uint32_t g) {

@@ -24,9 +24,7 @@ constexpr double kMinDepth = 1e-9;
 template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
-  std::ostringstream s;
-  s << "RefineOptions." << field << " = " << value << ": " << rule;
-  throw InputError(s.str());
+  ThrowBadOption("RefineOptions." + field, value, rule);
 }
 
 // Pixel of a camera-frame point through the full distortion model

@@ -25,9 +25,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
-  std::ostringstream s;
-  s << "SolveOptions." << field << " = " << value << ": " << rule;
-  throw InputError(s.str());
+  ThrowBadOption("SolveOptions." + field, value, rule);
 }
 
 uint64_t HashString(const std::string& text) {

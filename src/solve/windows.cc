@@ -12,9 +12,7 @@ namespace {
 template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
-  std::ostringstream s;
-  s << "WindowOptions." << field << " = " << value << ": " << rule;
-  throw InputError(s.str());
+  ThrowBadOption("WindowOptions." + field, value, rule);
 }
 }  // namespace
 

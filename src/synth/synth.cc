@@ -20,9 +20,7 @@ namespace {
 
 [[noreturn]] void Bad(const std::string& field, double value,
                       const std::string& rule) {
-  std::ostringstream s;
-  s << field << " = " << value << ": " << rule;
-  throw InputError(s.str());
+  ThrowBadOption(field, value, rule);
 }
 
 void CheckFinite(const std::string& field, double value) {
