@@ -34,7 +34,7 @@ for _ in 1 2 3 4 5; do
     sed -n 's/.*rtime=\([0-9.]*\)s.*/\1/p' | tail -1)
   fps=$(awk -v n="$frames" -v t="$rtime" 'BEGIN{printf "%.1f", n / t}')
   best_ffmpeg=$(awk -v a="$best_ffmpeg" -v b="$fps" 'BEGIN{print (b > a) ? b : a}')
-  json=$(COPLANAR_BENCH_CLIP="$clip" "$bench" --benchmark_filter='BM_VideoReaderDecode/0/' \
+  json=$(COPLANAR_BENCH_CLIP="$clip" "$bench" --benchmark_filter='BM_VideoReaderDecode/threads:0/prefetch:2/' \
     --benchmark_min_time=0.3 --benchmark_format=json 2>/dev/null)
   fps=$(printf '%s\n' "$json" | grep '"items_per_second"' | sed 's/.*: *\([0-9.e+]*\).*/\1/' | head -1)
   best_reader=$(awk -v a="$best_reader" -v b="$fps" 'BEGIN{printf "%.1f", (b > a) ? b : a}')

@@ -3,10 +3,15 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
+#include <deque>
+#include <exception>
 #include <mutex>
+#include <thread>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <vector>
@@ -83,10 +88,21 @@ struct VideoReader::Impl {
   double duration_s = 0.0;
   int64_t start_pts = AV_NOPTS_VALUE;
   double last_time_s = -1.0;
-  int frames_read = 0;
-  int decode_errors = 0;
+  int frames_read = 0;              // returned by Read()
+  int frames_decoded = 0;           // produced by the decoder
+  std::atomic<int> decode_errors{0};
   bool draining = false;
   bool finished = false;
+  // Prefetch: a background thread decodes up to options.prefetch_frames
+  // frames ahead while the caller converts and uses the current one, so the
+  // YUV->BGR conversion overlaps decoding instead of stalling it.
+  std::mutex queue_mutex;
+  std::condition_variable queue_changed;
+  std::deque<ffmpeg::FramePtr> queue;
+  bool producer_done = false;
+  bool stop_producer = false;
+  std::exception_ptr producer_error;
+  std::thread producer;  // started by the first Read()
   // sws state of the current context.
   int sws_w = 0, sws_h = 0, sws_format = -1, sws_space = -1, sws_range = -1;
   int chroma_shift_h = 1, planes = 3;
@@ -284,26 +300,104 @@ struct VideoReader::Impl {
     }
   }
 
+  ~Impl() {
+    if (producer.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(queue_mutex);
+        stop_producer = true;
+      }
+      queue_changed.notify_all();
+      producer.join();
+    }
+  }
+
   bool Read(VideoFrame* out) {
+    if (options.prefetch_frames <= 0) {
+      if (!DecodeNext(frame.get())) return false;
+      Deliver(out);
+      return true;
+    }
+    if (!producer.joinable() && !producer_done) {
+      producer = std::thread([this] { Produce(); });
+    }
+    ffmpeg::FramePtr next;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex);
+      queue_changed.wait(lock, [&] { return !queue.empty() || producer_done; });
+      if (queue.empty()) {
+        if (producer_error) {
+          std::exception_ptr error = producer_error;
+          producer_error = nullptr;
+          std::rethrow_exception(error);
+        }
+        return false;
+      }
+      next = std::move(queue.front());
+      queue.pop_front();
+    }
+    queue_changed.notify_all();
+    av_frame_unref(frame.get());
+    av_frame_move_ref(frame.get(), next.get());
+    Deliver(out);
+    return true;
+  }
+
+  // Converts the decoded `frame` into `out` and stamps it.
+  void Deliver(VideoFrame* out) {
+    Convert(&out->bgr);
+    out->index = frames_read++;
+    out->time_s = FrameTime();
+    av_frame_unref(frame.get());
+  }
+
+  // The prefetch thread: decodes into the queue until the end, an error
+  // (handed to Read()) or the reader's destruction.
+  void Produce() {
+    try {
+      for (;;) {
+        ffmpeg::FramePtr decoded = ffmpeg::AllocFrame();
+        if (!decoded) Fail("out of memory allocating frames");
+        const bool more = DecodeNext(decoded.get());
+        std::unique_lock<std::mutex> lock(queue_mutex);
+        if (!more) break;
+        queue_changed.wait(lock, [&] {
+          return stop_producer ||
+                 static_cast<int>(queue.size()) < options.prefetch_frames;
+        });
+        if (stop_producer) break;
+        queue.push_back(std::move(decoded));
+        lock.unlock();
+        queue_changed.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      producer_error = std::current_exception();
+    }
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      producer_done = true;
+    }
+    queue_changed.notify_all();
+  }
+
+  // Decodes the next frame into `into`; false at the end of the stream.
+  bool DecodeNext(AVFrame* into) {
     if (finished) return false;
     for (;;) {
-      int r = avcodec_receive_frame(codec.get(), frame.get());
+      int r = avcodec_receive_frame(codec.get(), into);
       if (r == 0) {
-        Convert(&out->bgr);
-        out->index = frames_read++;
-        out->time_s = FrameTime();
-        av_frame_unref(frame.get());
+        ++frames_decoded;
         return true;
       }
       if (r == AVERROR_EOF) {
         finished = true;
-        if (frames_read == 0) {
+        if (frames_decoded == 0) {
           Fail("no video frame could be decoded (corrupt or truncated file)");
         }
         // The index promised more frames and data was bad: a cut-off file.
-        if (decode_errors > 0 && exact_count && frames_read < frame_count) {
+        if (decode_errors > 0 && exact_count && frames_decoded < frame_count) {
           Fail("truncated or corrupt file: only " +
-               std::to_string(frames_read) + " of " +
+               std::to_string(frames_decoded) + " of " +
                std::to_string(frame_count) + " frames decode");
         }
         return false;
@@ -318,7 +412,7 @@ struct VideoReader::Impl {
       }
       if (draining) {  // EAGAIN while draining: decoder is done
         finished = true;
-        if (frames_read == 0) Fail("no video frame could be decoded");
+        if (frames_decoded == 0) Fail("no video frame could be decoded");
         return false;
       }
       r = av_read_frame(format.get(), packet.get());
@@ -329,7 +423,7 @@ struct VideoReader::Impl {
       }
       if (r < 0) {
         if (r == AVERROR(EAGAIN)) continue;
-        Fail("read error after " + std::to_string(frames_read) +
+        Fail("read error after " + std::to_string(frames_decoded) +
              " frames (truncated or corrupt file): " + ffmpeg::ErrorText(r));
       }
       if (packet->stream_index != stream_index) {

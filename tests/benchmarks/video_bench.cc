@@ -36,6 +36,7 @@ void BM_VideoReaderDecode(benchmark::State& state) {
   const std::string& clip = BenchClip();
   coplanar::VideoReaderOptions options;
   options.threads = static_cast<int>(state.range(0));
+  options.prefetch_frames = static_cast<int>(state.range(1));
   long frames = 0;
   int width = 0, height = 0;
   for (auto _ : state) {
@@ -50,10 +51,14 @@ void BM_VideoReaderDecode(benchmark::State& state) {
   state.SetItemsProcessed(frames);  // items_per_second = decode fps
   state.SetLabel(std::to_string(width) + "x" + std::to_string(height));
 }
-// Real time: the decoder's own threads do most of the work.
+// Args: decoder threads (0 = auto), prefetch frames (0 = decode on the
+// caller's thread). Real time: the decoder's own threads do most of the work.
 BENCHMARK(BM_VideoReaderDecode)
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"threads", "prefetch"})
+    ->Args({0, 2})
+    ->Args({0, 0})
+    ->Args({1, 2})
+    ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -37,9 +37,10 @@ std::string WriteClip(const std::string& path, int n, int w, int h,
 }
 
 // Message must start with "PATH: " (the form of every file error).
-void ExpectInputErrorNaming(const std::string& path) {
+void ExpectInputErrorNaming(const std::string& path,
+                            const VideoReaderOptions& options = {}) {
   try {
-    VideoReader reader(path);
+    VideoReader reader(path, options);
     VideoFrame frame;
     while (reader.Read(&frame)) {
     }
@@ -192,6 +193,46 @@ TEST(VideoReader, ThreadCountDoesNotChangeThePixels) {
   EXPECT_EQ(n, 6);
 }
 
+TEST(VideoReader, PrefetchDoesNotChangeFramesOrTimes) {
+  testing::TempDir dir("vr");
+  const std::string path = WriteClip(dir / "a.mp4", 12, 160, 120);
+  VideoReaderOptions inline_decode;
+  inline_decode.prefetch_frames = 0;
+  VideoReaderOptions deep;
+  deep.prefetch_frames = 8;
+  VideoReader a(path, inline_decode), b(path), c(path, deep);
+  VideoFrame fa, fb, fc;
+  int n = 0;
+  while (a.Read(&fa)) {
+    ASSERT_TRUE(b.Read(&fb));
+    ASSERT_TRUE(c.Read(&fc));
+    EXPECT_EQ(fb.index, fa.index);
+    EXPECT_EQ(fc.index, fa.index);
+    EXPECT_DOUBLE_EQ(fb.time_s, fa.time_s);
+    EXPECT_DOUBLE_EQ(fc.time_s, fa.time_s);
+    EXPECT_EQ(testing::MeanAbsDiff(fa.bgr, fb.bgr), 0.0);
+    EXPECT_EQ(testing::MeanAbsDiff(fa.bgr, fc.bgr), 0.0);
+    ++n;
+  }
+  EXPECT_FALSE(b.Read(&fb));
+  EXPECT_FALSE(c.Read(&fc));
+  EXPECT_EQ(n, 12);
+  EXPECT_EQ(b.frames_read(), 12);
+}
+
+TEST(VideoReader, ClosingMidStreamStopsThePrefetchThread) {
+  testing::TempDir dir("vr");
+  const std::string path = WriteClip(dir / "a.mp4", 40, 160, 120);
+  for (int i = 0; i < 3; ++i) {
+    VideoReader reader(path);  // the decoder thread is blocked on a full queue
+    VideoFrame frame;
+    ASSERT_TRUE(reader.Read(&frame));
+    EXPECT_EQ(frame.index, 0);
+  }  // destruction joins it (a hang here fails the ctest timeout)
+  VideoReader unread(path);  // no Read(): no thread was started
+  EXPECT_EQ(unread.frames_read(), 0);
+}
+
 TEST(VideoReader, MissingFileIsInputErrorNamingIt) {
   testing::TempDir dir("vr");
   ExpectInputErrorNaming(dir / "missing.mp4");
@@ -228,7 +269,12 @@ TEST(VideoReader, TruncatedFaststartMp4EndsWithInputError) {
   options.faststart = true;  // index first: truncation cuts the frame data
   const std::string path = WriteClip(dir / "a.mp4", 20, 160, 120, options);
   fs::resize_file(path, fs::file_size(path) / 2);
-  ExpectInputErrorNaming(path);
+  // The error is raised on the prefetch thread and must reach Read().
+  for (int prefetch : {0, 2, 8}) {
+    VideoReaderOptions reader_options;
+    reader_options.prefetch_frames = prefetch;
+    ExpectInputErrorNaming(path, reader_options);
+  }
 }
 
 }  // namespace

@@ -11,6 +11,10 @@ namespace coplanar {
 struct VideoReaderOptions {
   int threads = 0;             // decoder threads; 0 = FFmpeg's automatic choice
   bool apply_rotation = true;  // honour the display-matrix (rotation) metadata
+  // Frames a background thread decodes ahead of Read() (bounded memory:
+  // this many YUV frames); the caller's BGR conversion then overlaps
+  // decoding. 0 = decode on the caller's thread. Same frames either way.
+  int prefetch_frames = 2;
 };
 
 struct VideoFrame {
