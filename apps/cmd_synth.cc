@@ -34,7 +34,7 @@ int RunSynth(int argc, char** argv) {
   SynthOptions o;
   std::string out, distortion, markers_file, motion_file;
   double k1 = 0;
-  bool quiet = false, keep_size = false;
+  bool quiet = false, keep_size = false, waist_at_hip_centre = false;
   unsigned long long seed = o.seed;
   ArgParser p("synth",
               "Render a synthetic clip of a walker with leg markers, seen by "
@@ -85,8 +85,8 @@ int RunSynth(int argc, char** argv) {
   p.AddOption("motion-start", &o.mocap.start_s,
               "skip this much of the recording, seconds");
   p.AddOption("right-waist", &o.mocap.right_waist,
-              "marker name for the right waist (default: hip centre from "
-              "pelvis markers)");
+              "marker name for the right waist (default: the lateral hip, "
+              "from the pelvis and medial knee markers)");
   p.AddOption("right-knee", &o.mocap.right_knee,
               "marker name for the right knee (default: R.Knee/RKNE ...)");
   p.AddOption("right-ankle", &o.mocap.right_ankle,
@@ -96,6 +96,9 @@ int RunSynth(int argc, char** argv) {
   p.AddOption("left-knee", &o.mocap.left_knee, "marker name for the left knee");
   p.AddOption("left-ankle", &o.mocap.left_ankle,
               "marker name for the left ankle");
+  p.AddFlag("waist-at-hip-centre", &waist_at_hip_centre,
+            "put the automatic waist at the hip joint centre (medial) "
+            "instead of the lateral hip where the protocol's marker sits");
   p.AddFlag("keep-size", &keep_size,
             "keep the recorded motion's size (do not scale to --thigh-length)");
   p.AddOption("frames", &o.frames, "number of frames");
@@ -132,6 +135,7 @@ int RunSynth(int argc, char** argv) {
       o.frames = 0;  // all of the recording
   }
   o.mocap.scale_to_thigh = !keep_size;
+  o.mocap.waist_at_trochanter = !waist_at_hip_centre;
   o.seed = seed;
   const SynthClipSummary s = WriteSynthClip(o, out);
   char line[256];

@@ -44,7 +44,78 @@ bool HueInRange(const HsvRange& range, int margin, int h) {
   throw InputError(s.str());
 }
 
+// Sectors of the outline test (22.5 deg each) and the windows compared.
+constexpr int kSectors = 16;
+constexpr int kMinWindow = 3;  // 67.5 deg
+constexpr int kMaxWindow = 6;  // 135 deg
+
 }  // namespace
+
+namespace {
+
+// tan(22.5 deg), and cos / sin of 22.5 deg and 45 deg.
+constexpr double kTan22 = 0.41421356237309503;
+constexpr double kCos22 = 0.92387953251128674;
+constexpr double kSin22 = 0.38268343236508978;
+constexpr double kCos45 = 0.70710678118654757;
+
+// Sector of direction (dx, dy) as floor((atan2(dy, dx) + pi) / 22.5 deg),
+// without atan2: the bin q of the direction folded into the first quadrant
+// (0..3), then the quadrant.
+inline int SectorOf(double dx, double dy) {
+  const double ax = std::abs(dx), ay = std::abs(dy);
+  const int q = ay < kTan22 * ax ? 0 : ay < ax ? 1 : ax > kTan22 * ay ? 2 : 3;
+  if (dy >= 0) return dx >= 0 ? 8 + q : 15 - q;
+  return dx < 0 ? q : 7 - q;
+}
+
+// Distance of folded (ax, ay) to the nearer of the two rays bounding its
+// bin q (at 22.5 q and 22.5 (q + 1) deg).
+inline double BoundaryDistance(double ax, double ay) {
+  const double d0 = ay;                                    // 0 deg
+  const double d1 = std::abs(ax * kSin22 - ay * kCos22);  // 22.5 deg
+  const double d2 = std::abs(ax - ay) * kCos45;            // 45 deg
+  const double d3 = std::abs(ax * kCos22 - ay * kSin22);  // 67.5 deg
+  const double d4 = ax;                                    // 90 deg
+  return std::min(std::min(std::min(d0, d1), std::min(d2, d3)), d4);
+}
+
+}  // namespace
+
+double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
+                   double cx, double cy, double m0, double radius) {
+  if (!(m0 > 0) || !(radius > 0)) return 0.0;
+  // Weight per angular sector around the centroid. A pixel within 0.75 px
+  // of a sector boundary is split into 4x4 sub-pixels: whole-pixel binning
+  // alone would add ~0.3 px of noise along each boundary ray. (No atan2:
+  // the sector comes from comparisons, see SectorOf.)
+  std::array<double, kSectors> weight{};
+  for (const auto& p : samples) {
+    const double dx = p[0] - cx, dy = p[1] - cy, w = p[2];
+    if (BoundaryDistance(std::abs(dx), std::abs(dy)) >= 0.75) {
+      weight[SectorOf(dx, dy)] += w;
+      continue;
+    }
+    for (int sy = 0; sy < 4; ++sy) {
+      for (int sx = 0; sx < 4; ++sx) {
+        weight[SectorOf(dx + (sx - 1.5) / 4, dy + (sy - 1.5) / 4)] += w / 16;
+      }
+    }
+  }
+  // Worst window of adjacent sectors: the weight it lacks against an even
+  // share, as a mean depth in pixels along its arc (area / arc length).
+  double worst = 0;
+  for (int n = kMinWindow; n <= kMaxWindow; ++n) {
+    const double share = m0 * n / kSectors;
+    const double arc = radius * 2 * M_PI * n / kSectors;
+    for (int k = 0; k < kSectors; ++k) {
+      double sum = 0;
+      for (int i = 0; i < n; ++i) sum += weight[(k + i) % kSectors];
+      worst = std::max(worst, (share - sum) / arc);
+    }
+  }
+  return worst;
+}
 
 const char* ToString(CentroidWeighting weighting) {
   return weighting == CentroidWeighting::kMask ? "mask" : "intensity";
@@ -73,6 +144,10 @@ void DetectOptions::Check() const {
   }
   if (!(max_asymmetry <= 10) || std::isnan(max_asymmetry)) {
     BadOption("max_asymmetry", max_asymmetry, "need <= 10 (<= 0 disables)");
+  }
+  if (!(max_edge_deficit_px <= 10) || std::isnan(max_edge_deficit_px)) {
+    BadOption("max_edge_deficit_px", max_edge_deficit_px,
+              "need <= 10 px (<= 0 disables)");
   }
   if (hue_margin < 0 || hue_margin > 45) {
     BadOption("hue_margin", hue_margin, "need 0 .. 45");
@@ -479,6 +554,13 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
       if (stats) ++stats->rejected_asymmetry;
       continue;
     }
+    // The outline measure last: it costs more than the other gates.
+    d.edge_deficit_px = EdgeDeficit(samples, cx, cy, m0, d.radius_px);
+    if (options.max_edge_deficit_px > 0 &&
+        d.edge_deficit_px > options.max_edge_deficit_px) {
+      if (stats) ++stats->rejected_edge;
+      continue;
+    }
     bool duplicate = false;
     for (const Detection& e : *out) {
       duplicate = duplicate ||
@@ -531,7 +613,7 @@ std::vector<Detection> DetectMarkers(const cv::Mat& bgr,
   }
   key << '|' << options.coarse_step << ' ' << options.min_area_fraction << ' '
       << options.max_area_fraction << ' ' << options.min_circularity << ' '
-      << options.max_asymmetry << ' ' << static_cast<int>(options.weighting)
+      << options.max_asymmetry << ' ' << options.max_edge_deficit_px << ' ' << static_cast<int>(options.weighting)
       << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
       << options.reject_border << ' ' << options.refine_margin_px;
   if (!cached || cached_key != key.str()) {

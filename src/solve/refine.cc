@@ -90,14 +90,23 @@ double PredictFrame(const T* g, const T* l, const Camera& camera, T* uv) {
   return min_depth;
 }
 
+// A first-joint axis more than acos(this) (60 deg) from the plane's normal
+// is not used (ChainPriors::first_joint_axis): the line would meet the
+// plane far away.
+constexpr double kMinAxisNormalCos = 0.5;
+
 // Residuals of one frame's priors (see ChainPriors): rows 0-1 pull the
 // first joint towards the foot of the perpendicular from s * target, rows
 // 2.. pull each link's angle to its target. `w_origin` / `w_angle[k]` are 0
 // for absent priors (the rows are then 0).
+// With a finite `axis` the target is instead where the line through
+// s * target along axis + own_weight * (the plane's unit normal) meets the
+// plane (ChainPriors::first_joint_axis).
 template <int K, typename T>
 void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
-                double w_origin, const double* angle_target,
-                const double* w_angle, T* r) {
+                const Eigen::Vector3d& axis, double own_weight,
+                double w_origin,
+                const double* angle_target, const double* w_angle, T* r) {
   using std::sqrt;
   if (w_origin > 0.0) {
     const T& nx = g[0];
@@ -110,9 +119,27 @@ void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
     const T e1x = 1.0 / q, e1z = -nx / q;
     const T w = 1.0 / (sqrt(s2) * q);
     const T e2x = -nx * ny * w, e2y = q2 * w, e2z = -ny * w;
-    const T dx = s * target.x() - nx * inv_s2;
-    const T dy = s * target.y() - ny * inv_s2;
-    const T dz = s * target.z() - inv_s2;
+    T px = s * target.x(), py = s * target.y(), pz = s * target.z();
+    if (axis.allFinite()) {
+      // n_u . (p + t axis) = 1; a line nearly in the plane (more than
+      // acos(kMinAxisNormalCos) from its normal) falls back to the normal.
+      const T own = own_weight / sqrt(s2);
+      const T ax = axis.x() + own * nx, ay = axis.y() + own * ny,
+              az = axis.z() + own;
+      const T along = nx * ax + ny * ay + az;
+      const T a2 = ax * ax + ay * ay + az * az;
+      if (ValueOf(along) * ValueOf(along) >=
+          kMinAxisNormalCos * kMinAxisNormalCos * ValueOf(s2) *
+              ValueOf(a2)) {
+        const T t = (1.0 - (nx * px + ny * py + pz)) / along;
+        px = px + t * ax;
+        py = py + t * ay;
+        pz = pz + t * az;
+      }
+    }
+    const T dx = px - nx * inv_s2;
+    const T dy = py - ny * inv_s2;
+    const T dz = pz - inv_s2;
     const T a_t = dx * e1x + dz * e1z;
     const T b_t = dx * e2x + dy * e2y + dz * e2z;
     r[0] = (l[0] - a_t) * w_origin;
@@ -167,6 +194,8 @@ struct Problem {
   struct FramePrior {
     bool any = false;
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    Eigen::Vector3d axis = Eigen::Vector3d::Constant(NAN);
+    double own_weight = 0.0;
     double w_origin = 0.0;
     double angle[K] = {};
     double w_angle[K] = {};
@@ -227,6 +256,8 @@ struct Problem {
     if (!prior) return;
     const bool has_origin =
         static_cast<int>(prior->first_joint_target.size()) == F;
+    const bool has_axis =
+        static_cast<int>(prior->first_joint_axis.size()) == F;
     const bool has_angle =
         static_cast<int>(prior->angle_target.size()) == F * K;
     const bool has_angle_sd =
@@ -241,6 +272,11 @@ struct Problem {
         if constexpr (X) {
           p.any = true;
           p.target = prior->first_joint_target[f];
+          if (has_axis && prior->first_joint_axis[f].allFinite()) {
+            p.axis = prior->first_joint_axis_weight *
+                     prior->first_joint_axis[f].normalized();
+            p.own_weight = 1.0 - prior->first_joint_axis_weight;
+          }
           p.w_origin = w_origin;
           free_global[kScale] = true;
           num_prior_terms += 2;
@@ -330,8 +366,9 @@ struct Problem {
     if (!priors.empty() && priors[f].any) {
       const FramePrior& p = priors[f];
       // (The origin prior reads s = g[2 + K]: only with X.)
-      PriorFrame<K, T>(g, l, p.target, X ? p.w_origin : 0.0, p.angle,
-                       p.w_angle, r + RP);
+      PriorFrame<K, T>(g, l, p.target, p.axis, p.own_weight,
+                       X ? p.w_origin : 0.0,
+                       p.angle, p.w_angle, r + RP);
     } else {
       for (int i = RP; i < R; ++i) r[i] = T(0.0);
     }
@@ -850,6 +887,11 @@ RefineSummary RefineChain(const ChainPixels& observed, const Camera& camera,
   if (priors && (!(priors->first_joint_sd > 0.0) ||
                  !(priors->angle_sd_rad > 0.0) || !(priors->pixel_sd > 0.0))) {
     throw std::invalid_argument("ChainPriors: standard deviations must be > 0");
+  }
+  if (priors && !(priors->first_joint_axis_weight >= 0.0 &&
+                  priors->first_joint_axis_weight <= 1.0)) {
+    throw std::invalid_argument(
+        "ChainPriors: first_joint_axis_weight must be in [0, 1]");
   }
   switch (model->num_links()) {
     case 1:

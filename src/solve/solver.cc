@@ -1,5 +1,7 @@
 #include "coplanar/solve/solver.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -168,13 +170,17 @@ class ChainSolver {
   // `first_joint_targets`: per clip row, a point the chain's first joint
   // lies near when it is hidden (output units; NaN = none) -- the other
   // leg's waist. `seed_normals`: per clip row, a plane normal to start LM
-  // from as well (NaN = none) -- the other leg's plane.
+  // from as well (NaN = none) -- the other leg's plane. `first_joint_axes`:
+  // per clip row, the direction of the line through the target on which
+  // the first joint lies (ChainPriors::first_joint_axis; empty or NaN =
+  // this chain's plane normal).
   ChainSolver(const Tracks2D& tracks, const Camera& camera,
               const SolveOptions& options, const std::string& leg,
               const Chain& chain, uint64_t seed,
               const std::vector<Eigen::Vector3d>& first_joint_targets,
               double reference_thigh,
-              const std::vector<Eigen::Vector3d>& seed_normals)
+              const std::vector<Eigen::Vector3d>& seed_normals,
+              const std::vector<Eigen::Vector3d>& first_joint_axes)
       : reference_thigh_(reference_thigh),
         camera_(camera),
         options_(options),
@@ -213,9 +219,15 @@ class ChainSolver {
       rays_[index[k]] = RayFromNormalised(normalised[k]);
     }
     targets_.assign(R_, Eigen::Vector3d::Constant(NAN));
+    axes_.assign(R_, Eigen::Vector3d::Constant(NAN));
     if (static_cast<int>(first_joint_targets.size()) == R_) {
       for (int r = 0; r < R_; ++r) {
         if (!Detected(r, 0)) targets_[r] = first_joint_targets[r];
+      }
+    }
+    if (static_cast<int>(first_joint_axes.size()) == R_) {
+      for (int r = 0; r < R_; ++r) {
+        if (HasTarget(r)) axes_[r] = first_joint_axes[r];
       }
     }
     ClassifyRows();
@@ -362,6 +374,10 @@ class ChainSolver {
             c.priors.first_joint_target.end(),
             extra_priors.first_joint_target.begin(),
             extra_priors.first_joint_target.end());
+        c.priors.first_joint_axis.insert(
+            c.priors.first_joint_axis.end(),
+            extra_priors.first_joint_axis.begin(),
+            extra_priors.first_joint_axis.end());
         c.priors.angle_target.insert(c.priors.angle_target.end(),
                                      extra_priors.angle_target.begin(),
                                      extra_priors.angle_target.end());
@@ -437,6 +453,7 @@ class ChainSolver {
         v->assign(v->begin() + o * per, v->begin() + (o + n) * per);
       };
       slice(&p.first_joint_target, 1);
+      slice(&p.first_joint_axis, 1);
       slice(&p.angle_target, K_);
       slice(&p.angle_target_sd, K_);
       const RefineSummary r = RefineChain(Pixels(a, b), camera_,
@@ -717,6 +734,8 @@ class ChainSolver {
     priors->first_length_reference = reference_thigh_;
     priors->first_length_sd = options_.leg_length_sd;
     priors->first_joint_target.assign(F, Eigen::Vector3d::Constant(NAN));
+    priors->first_joint_axis.assign(F, Eigen::Vector3d::Constant(NAN));
+    priors->first_joint_axis_weight = options_.pelvis_axis_weight;
     priors->angle_target.assign(static_cast<size_t>(F) * K_, NAN);
     priors->angle_target_sd.assign(static_cast<size_t>(F) * K_, NAN);
     // The usual bend between consecutive links (for the two solutions
@@ -743,6 +762,7 @@ class ChainSolver {
       }
       if (!Detected(r, 0) && HasTarget(r)) {
         priors->first_joint_target[f] = targets_[r];
+        priors->first_joint_axis[f] = axes_[r];
       }
       double* angle = &model->angles[static_cast<size_t>(f) * K_];
       double* target = &priors->angle_target[static_cast<size_t>(f) * K_];
@@ -922,6 +942,7 @@ class ChainSolver {
   Chain chain_;
   uint64_t seed_;
   std::vector<Eigen::Vector3d> seed_normals_;
+  std::vector<Eigen::Vector3d> axes_;  // per clip row (NaN = none)
   int K_, J_, R_;
   std::vector<const MarkerTrack*> markers_;
   std::vector<unsigned char> det_;      // per row and joint
@@ -1249,6 +1270,9 @@ void SolveOptions::Check() const {
   if (!(fill_angle_sd_deg > 0.0) || !std::isfinite(fill_angle_sd_deg)) {
     Bad("fill_angle_sd_deg", fill_angle_sd_deg, "must be > 0 degrees");
   }
+  if (!(pelvis_axis_weight >= 0.0 && pelvis_axis_weight <= 1.0)) {
+    Bad("pelvis_axis_weight", pelvis_axis_weight, "must be in [0, 1]");
+  }
   if (!(pelvis_sd_thigh > 0.0) || !std::isfinite(pelvis_sd_thigh)) {
     Bad("pelvis_sd_thigh", pelvis_sd_thigh, "must be > 0 thigh lengths");
   }
@@ -1288,12 +1312,52 @@ struct LegContext {
   std::vector<std::string>* too_few;
 };
 
+// Per window of `leg`: the normal of the least-squares plane through the
+// window's reconstructed joints (all of the leg's joints in the rows the
+// window covers), signed like the window's normal; the window's own normal
+// where fewer than 3 rows. With joint offsets this is the plane the points
+// lie in: offsets that grow along the leg are a tilt of the fitted plane,
+// which the normal of the window's model alone does not show.
+std::vector<Eigen::Vector3d> PointPlaneNormals(const LegSolution& leg) {
+  std::vector<Eigen::Vector3d> out;
+  for (size_t w = 0; w < leg.windows.size(); ++w) {
+    std::vector<Eigen::Vector3d> points;
+    std::set<int> rows;
+    for (const auto& [name, t] : leg.joints) {
+      for (size_t r = 0; r < t.window.size(); ++r) {
+        if (t.window[r] == static_cast<int>(w) && t.camera[r].allFinite()) {
+          points.push_back(t.camera[r]);
+          rows.insert(static_cast<int>(r));
+        }
+      }
+    }
+    const Eigen::Vector3d own = leg.windows[w].normal;
+    if (rows.size() < 3) {
+      out.push_back(own);
+      continue;
+    }
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : points) mean += p;
+    mean /= static_cast<double>(points.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& p : points) {
+      cov += (p - mean) * (p - mean).transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d n = eig.eigenvectors().col(0);
+    if (n.dot(own) < 0.0) n = -n;
+    out.push_back(n);
+  }
+  return out;
+}
+
 // Solves every chain of one leg. `waist_targets` / `seed_normals` (per row;
 // may be empty) come from an already solved leg.
 LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
                      const std::vector<Eigen::Vector3d>& waist_targets,
                      double reference_thigh,
-                     const std::vector<Eigen::Vector3d>& seed_normals) {
+                     const std::vector<Eigen::Vector3d>& seed_normals,
+                     const std::vector<Eigen::Vector3d>& waist_axes) {
   const Tracks2D& tracks = ctx.tracks;
   const SolveOptions& options = ctx.options;
   const int R = tracks.num_frames();
@@ -1317,7 +1381,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
     static const std::vector<Eigen::Vector3d> kNone;
     ChainSolver solver(tracks, ctx.camera, options, leg, chain, seed,
                        targets ? waist_targets : kNone,
-                       targets ? reference_thigh : 0.0, seed_normals);
+                       targets ? reference_thigh : 0.0, seed_normals,
+                       targets ? waist_axes : kNone);
     const int M = static_cast<int>(solver.rows().size());
     const int need = MinFramesForUniqueSolution(K, options.constraint);
     // Frames fitted need two anchored joints; the search needs a link seen
@@ -1600,13 +1665,13 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
                      [&](int a, int b) { return seen[a] > seen[b]; });
   }
   std::vector<LegSolution> solutions(legs.size());
-  std::vector<Eigen::Vector3d> waist_targets, seed_normals;
+  std::vector<Eigen::Vector3d> waist_targets, seed_normals, waist_axes;
   double reference_thigh = 0.0;
   for (size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
     solutions[i] = SolveLeg(ctx, legs[i], waist_targets,
                             options.equal_legs ? reference_thigh : 0.0,
-                            seed_normals);
+                            seed_normals, waist_axes);
     if (k == 0 && solutions[i].solved() && has_waist) {
       double sum = 0.0, weight = 0.0;
       for (const WindowSolution& w : solutions[i].windows) {
@@ -1624,6 +1689,16 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
         }
         if (waist.window[r] >= 0) {
           seed_normals[r] = solutions[i].windows[waist.window[r]].normal;
+        }
+      }
+      // The pelvis's lateral axis: from the first leg's plane (the plane of
+      // its reconstructed points) and the other leg's own normal.
+      if (options.pelvis_axis_weight > 0.0) {
+        const std::vector<Eigen::Vector3d> normals =
+            PointPlaneNormals(solutions[i]);
+        waist_axes.assign(R, Eigen::Vector3d::Constant(NAN));
+        for (int r = 0; r < R; ++r) {
+          if (waist.window[r] >= 0) waist_axes[r] = normals[waist.window[r]];
         }
       }
     }

@@ -1,5 +1,6 @@
-// Recorded motion (TRC/C3D) as walker poses: markers mapped to waist (hip
-// joint centre), knee and ankle, resampled to the clip's frame rate, scaled
+// Recorded motion (TRC/C3D) as walker poses: markers mapped to waist (the
+// lateral hip over the greater trochanter, or the hip joint centre), knee
+// and ankle, resampled to the clip's frame rate, scaled
 // to the requested thigh length and turned to the requested walking
 // direction in front of the camera.
 #include <Eigen/Geometry>
@@ -169,6 +170,52 @@ std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
         for (int leg = 0; leg < 2; ++leg) {
           const double side = leg == 0 ? 1.0 : -1.0;
           hjc[leg][f] = origin + iad * (-0.19 * x - 0.30 * y + side * 0.36 * z);
+        }
+      }
+      // The marker protocol puts the waist marker on the lateral hip (over
+      // the greater trochanter), a skin marker like the lateral knee and
+      // ankle ones. Virtual trochanter: the hip joint centre moved along
+      // the femur's medio-lateral axis (medial -> lateral knee marker, made
+      // perpendicular to the femur's long axis, hip centre -> knee centre)
+      // by the lateral knee marker's mean offset from the knee centre (half
+      // the knee width), so the marker moves with the thigh as a skin
+      // marker does.
+      for (int leg = 0; leg < 2 && mo.waist_at_trochanter; ++leg) {
+        const std::string P = leg == 0 ? "R" : "L";
+        const int medial =
+            FindAny(data, {P + ".Knee.Medial", P + "MKNE", P + "KneeMedial",
+                           P + ".Knee.Med", P + "MFC"});
+        const std::string& waist_name =
+            leg == 0 ? mo.right_waist : mo.left_waist;
+        if (!waist_name.empty()) continue;
+        if (medial < 0) {
+          Warn(path + ": no medial knee marker for the " + side_names[leg] +
+               " leg; its waist is the hip joint centre (medial), not the "
+               "lateral hip");
+          continue;
+        }
+        const Series med = Column(data, medial);
+        const Series& lat = legs[leg].knee;
+        double sum = 0.0;
+        int count = 0;
+        for (int f = 0; f < data.num_frames(); ++f) {
+          if (!med[f].allFinite() || !lat[f].allFinite()) continue;
+          sum += 0.5 * (lat[f] - med[f]).norm();
+          ++count;
+        }
+        if (count == 0) continue;
+        const double offset = sum / count;
+        for (int f = 0; f < data.num_frames(); ++f) {
+          const Eigen::Vector3d& h = hjc[leg][f];
+          if (!med[f].allFinite() || !lat[f].allFinite() || !h.allFinite()) {
+            hjc[leg][f] = Eigen::Vector3d::Constant(kNaN);
+            continue;
+          }
+          const Eigen::Vector3d centre = 0.5 * (lat[f] + med[f]);
+          const Eigen::Vector3d along = (centre - h).normalized();
+          Eigen::Vector3d ml = lat[f] - med[f];
+          ml -= ml.dot(along) * along;
+          hjc[leg][f] = h + offset * ml.normalized();
         }
       }
       if (mo.right_waist.empty()) legs[0].hip = hjc[0];

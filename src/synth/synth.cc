@@ -192,11 +192,12 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
     j.window.assign(n, -1);
     j.source.assign(n, PointSource::kMissing);
   }
-  // Sample points of a unit disc for the visible fraction.
+  // Sample points of a unit disc for the covered fraction (about 1300:
+  // 0.1 % steps, finer than the tolerance below).
   std::vector<Eigen::Vector2d> samples;
-  for (int i = -4; i <= 4; ++i) {
-    for (int k = -4; k <= 4; ++k) {
-      Eigen::Vector2d s(i / 4.5, k / 4.5);
+  for (int i = -20; i <= 20; ++i) {
+    for (int k = -20; k <= 20; ++k) {
+      Eigen::Vector2d s(i / 20.5, k / 20.5);
       if (s.norm() <= 1.0) samples.push_back(s);
     }
   }
@@ -234,23 +235,30 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
                       p.a.y() > options.height - 1 - border)) {
         visible = false;
       }
+      // Covered: inside a nearer primitive as drawn (its outline grown by
+      // kDrawnGrowthPx) or outside the image.
       int covered = 0;
-      for (size_t k = i + 1; k < prims.size(); ++k) {
-        if (visible && Overlaps(prims[k], p.a, p.ra, 1.0)) visible = false;
-      }
       if (p.a.allFinite()) {
+        std::vector<size_t> near;
+        for (size_t k = i + 1; k < prims.size(); ++k) {
+          if (Overlaps(prims[k], p.a, p.ra, kDrawnGrowthPx)) near.push_back(k);
+        }
         for (const Eigen::Vector2d& s : samples) {
           const Eigen::Vector2d q = p.a + p.ra * s;
           bool hit = q.x() < -0.5 || q.y() < -0.5 ||
                      q.x() > options.width - 0.5 ||
                      q.y() > options.height - 0.5;
-          for (size_t k = i + 1; k < prims.size() && !hit; ++k) {
-            hit = Overlaps(prims[k], q, 0.0, 0.0);
+          for (size_t k : near) {
+            if (hit) break;
+            hit = Overlaps(prims[k], q, 0.0, kDrawnGrowthPx);
           }
           covered += hit;
         }
         truth.visible_fraction[m][f] =
             1.0 - covered / static_cast<double>(samples.size());
+      }
+      if (truth.visible_fraction[m][f] < 1.0 - kHiddenCoverFraction) {
+        visible = false;
       }
       track.status[f] = visible ? MarkerStatus::kDetected : MarkerStatus::kLost;
       traj.source[f] = visible ? PointSource::kMeasured : PointSource::kModel;

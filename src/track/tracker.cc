@@ -39,7 +39,7 @@ struct Blob {
   struct Seen {
     int frame;
     Vec2 pixel;
-    double area, circularity;
+    double area, circularity, edge_deficit;
   };
   std::deque<Seen> history;  // measurements, oldest first
 };
@@ -85,6 +85,10 @@ void TrackerOptions::Check() const {
   }
   if (!(partial_shape_loss >= 0)) {
     BadOption("partial_shape_loss", partial_shape_loss, "need >= 0");
+  }
+  if (!(returning_cover_score >= 0)) {
+    BadOption("returning_cover_score", returning_cover_score,
+              "need >= 0 (0 disables)");
   }
   if (!(merged_area_ratio >= 1)) {
     BadOption("merged_area_ratio", merged_area_ratio, "need >= 1");
@@ -167,6 +171,21 @@ struct MarkerTracker::Impl {
     return options.partial_shape_loss *
            std::max(1.0, 8.0 / std::max(radius, 1.0));
   }
+  // How far a blob is from a whole marker of running area `area` and
+  // circularity `circ`: the area lost, the roundness lost and the outline
+  // deficit beyond a whole marker's median, each in units of its spread over
+  // whole markers (1 = their 1 % tail; see TrackerOptions::
+  // returning_cover_score), summed.
+  static double CoverScore(double blob_area, double blob_circ,
+                           double edge_deficit, double area, double circ) {
+    constexpr double kAreaSpread = 0.07;   // 1 - area / running area
+    constexpr double kCircSpread = 0.06;   // 1 - circularity / running
+    constexpr double kEdgeMedian = 0.14;   // Detection::edge_deficit_px
+    constexpr double kEdgeSpread = 0.14;
+    return std::max(0.0, 1 - blob_area / area) / kAreaSpread +
+           std::max(0.0, 1 - blob_circ / circ) / kCircSpread +
+           std::max(0.0, edge_deficit - kEdgeMedian) / kEdgeSpread;
+  }
   // Whether a blob looks like the whole marker: not smaller and less round
   // than the marker usually is (partly hidden), not much larger (merged).
   // Joints never seen compare with the leg's other markers.
@@ -192,7 +211,20 @@ struct MarkerTracker::Impl {
     const double area_weight = 0.5 / (1 + misses);
     const double loss = std::max(0.0, 1 - d.circularity / circ) +
                         area_weight * std::max(0.0, 1 - d.area_px / area);
-    return loss <= ShapeTolerance(d.radius_px);
+    if (loss > ShapeTolerance(d.radius_px)) return false;
+    // A marker not measured in the previous frame (after a gap, or never
+    // seen) is usually coming out from behind what hid it: its first
+    // frames back are often still partly covered. Its size, roundness and
+    // outline together must be those of a whole marker.
+    const bool returning = s.misses > 0 || !s.has_pos;
+    if (returning && options.returning_cover_score > 0) {
+      const double own_circ = s.circularity > 0 ? s.circularity : circ;
+      if (CoverScore(d.area_px, d.circularity, d.edge_deficit_px, area,
+                     own_circ) > options.returning_cover_score) {
+        return false;
+      }
+    }
+    return true;
   }
   TrackerFrame* RecentFrame(int f) {
     if (recent.empty()) return nullptr;
@@ -281,11 +313,12 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     pred[b] = blob.has_v ? Vec2(blob.p + blob.v) : blob.p;
     gate[b] = BaseGate(leg, blob.radius) *
               (1 + options.gate_growth * blob.misses) * (blob.has_v ? 1 : 2);
+    // Pairs are taken nearest first. (Not by distance / gate: a track
+    // without a velocity or with misses has a wider gate, and a stale
+    // duplicate would then take the blob from the track it belongs to.)
     for (int d : dets) {
       const double dist = (all[d].pixel - pred[b]).norm();
-      if (dist <= gate[b]) {
-        pairs.push_back({dist / gate[b], static_cast<int>(b), d});
-      }
+      if (dist <= gate[b]) pairs.push_back({dist, static_cast<int>(b), d});
     }
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
@@ -323,7 +356,8 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     blob.area = 0.7 * blob.area + 0.3 * d.area_px;
     blob.circularity = 0.7 * blob.circularity + 0.3 * d.circularity;
     blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
-    blob.history.push_back({frame, d.pixel, d.area_px, d.circularity});
+    blob.history.push_back(
+        {frame, d.pixel, d.area_px, d.circularity, d.edge_deficit_px});
     while (static_cast<int>(blob.history.size()) > options.history_frames) {
       blob.history.pop_front();
     }
@@ -341,7 +375,8 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     blob.det = d;
     if (options.history_frames > 0) {
       blob.history.push_back(
-          {frame, blob.p, all[d].area_px, all[d].circularity});
+          {frame, blob.p, all[d].area_px, all[d].circularity,
+           all[d].edge_deficit_px});
     }
     leg.blobs.push_back(std::move(blob));
   }
@@ -508,15 +543,35 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     area = std::max(area, h.area);
     circ = std::max(circ, h.circularity);
   }
-  for (const Blob::Seen& h : blob.history) {
+  // Every frame filled in is one in which the joint was not measured, as
+  // for a marker coming back (see TrackerOptions::returning_cover_score):
+  // going back in time from the blob's current (accepted) measurement,
+  // each earlier one is compared with the running size and roundness of
+  // those accepted after it.
+  double ref_area = 0, ref_circ = 0;
+  for (auto it = blob.history.rbegin(); it != blob.history.rend(); ++it) {
+    const Blob::Seen& h = *it;
     const int f = h.frame;
     const Vec2& px = h.pixel;
-    if (f >= frame) continue;
+    if (f >= frame) {
+      ref_area = h.area;
+      ref_circ = h.circularity;
+      continue;
+    }
     const double loss =
         (1 - h.circularity / circ) + 0.5 * (1 - h.area / area);
     if (options.partial_shape_loss > 0 &&
         loss > ShapeTolerance(std::sqrt(h.area / M_PI))) {
       continue;
+    }
+    if (options.returning_cover_score > 0 && ref_area > 0 &&
+        CoverScore(h.area, h.circularity, h.edge_deficit, ref_area,
+                   ref_circ) > options.returning_cover_score) {
+      continue;
+    }
+    if (ref_area > 0) {
+      ref_area = 0.5 * ref_area + 0.5 * h.area;
+      ref_circ = 0.8 * ref_circ + 0.2 * h.circularity;
     }
     TrackerFrame* tf = RecentFrame(f);
     if (!tf) continue;

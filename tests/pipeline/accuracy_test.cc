@@ -68,24 +68,39 @@ TEST_P(PlanarDirection, MeetsThePlanarTargets) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection, ::testing::Values(20));
-// At 45° the far (left) leg falls short of the coverage only (solver of
-// this date, 60 frames): 93.3 % of frames (P-MPJPE 0.12 % of the
-// thigh, knee RMSE 0.25° are fine; the right leg: 100 %, 0.06 %, 0.08°).
+// At 45° the far (left) leg falls short of the coverage only (60 frames):
+// 93.3 % of frames (P-MPJPE 0.12 % of the thigh, knee RMSE 0.25° are fine;
+// the right leg: 100 %, 0.06 %, 0.08°). The 4 missing frames: 11 and 46,
+// where only its waist is seen (knee and ankle behind the near leg for one
+// frame; the solver needs two anchored joints), and 58-59, where the
+// tracker has lost the visible knee at the end of the clip and the ankle is
+// hidden. Filling 11 and 46 by interpolating both link angles reaches
+// 96.7 % but puts their knee angles ~8° off (RMSE 1.53°): not done.
 // Disabled until it is met.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
                          ::testing::Values(45));
 
 // Real recorded walking (btk_Gait.trc) at 20° to the image plane, and in
-// the other directions. Falls short for both legs (solver of this issue's
-// date, 60 frames; P-MPJPE % thigh / knee RMSE, right | left):
-//   0°: 5.8 % / 7.6° | 6.6 % / 6.0°
-//   20°: 6.2 % / 5.9° | 7.5 % / 8.6°
-//   45°: 8.1 % / 7.3° | 8.2 % / 11.0°
-// The recorded legs are far from planar: the normal of the waist-knee-ankle
-// triangle varies by 35° RMS over the clip (up to 60°), and the best single
-// plane leaves the joints 28 mm RMS (6.4 % of the thigh) off it, so one
-// plane per window cannot fit unless the windows are short; the solver's
-// auto windows keep one window here. Disabled until the solver meets it.
+// the other directions; synth's waist marker on the lateral hip (virtual
+// trochanter, MocapOptions::waist_at_trochanter). Measured (60 frames, seed
+// 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
+//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.71 % / 2.89°
+//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.26 % / 2.12°
+//   45°: 88.3 / 5.47 % / 4.45° | 90.0 / 8.50 % / 15.3°
+// (with the tracker being reworked at the time, a later build gave the
+// left leg 3.40 % / 2.39° at 20° and 66.7 / 6.99 % / 10.6° at 45°)
+// (waist at the hip joint centre, before: 5.8/7.6 | 6.6/6.0, 6.2/5.9 |
+// 7.5/8.6, 8.1/7.3 | 8.2/11.0). At 45° the left leg's gap to the solver
+// alone (4.6 % / 3.0° on the exact 2D truth) is the tracker's: its knee
+// track, hidden in frames 24-32, is never re-acquired when the marker
+// reappears (lost in frames 33-59 while visible; the report counts 0
+// re-acquisitions), and the right leg's markers are lost in frames 5-8
+// while visible. With those 35 visible samples restored from truth2d.csv
+// `coplanar solve` gives right 4.57 % / 3.06°, left 3.77 % / 2.40°. No
+// identity switches, swapped legs or mislabelled joints: every detected
+// sample is within 0.3 px of its own truth. Both legs meet the targets
+// nowhere yet: disabled; the legs that do are asserted below, the others'
+// achieved numbers after that.
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
@@ -98,6 +113,25 @@ TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
 
 INSTANTIATE_TEST_SUITE_P(Directions, RecordedDirection,
                          ::testing::Values(0, 20, 45));
+
+// The legs of the recorded walk that meet both targets.
+TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
+  const struct {
+    int direction;
+    const char* leg;
+  } met[] = {{0, "right"}, {20, "left"}};  // 4.43 % / 1.93°, 3.26 % / 2.12°
+                                           // (3.40 % / 2.39°, see above)
+  for (const auto& m : met) {
+    const EvalResult r =
+        RunAndEvaluate("mocap-" + std::to_string(m.direction),
+                       testing::MocapScenario(m.direction, kFrames));
+    const LegMetrics* leg = r.Find(m.leg);
+    ASSERT_NE(leg, nullptr);
+    EXPECT_LE(leg->pmpjpe_pct_thigh, kRealPmpjpePct) << m.leg << m.direction;
+    EXPECT_LE(leg->knee_rmse_deg, kRealKneeRmseDeg) << m.leg << m.direction;
+    EXPECT_GE(leg->coverage_pct, 90.0) << m.leg << m.direction;
+  }
+}
 
 // Non-planar parametric gait (pelvis rotation 5°, obliquity 3°, hip
 // adduction 3°), lens k1 = -0.12, 1080p, in several walking directions
@@ -117,24 +151,65 @@ TEST_P(NonPlanarDirection, NearLegMeetsTheRealMotionTargets) {
   EXPECT_LE(near->knee_rmse_deg, kRealKneeRmseDeg);
 }
 
+INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarDirection,
+                         ::testing::Values(0, 20, 45));
+
 // The must-show asks this of both legs. The far (left) leg, whose waist is
 // hidden behind the near hip in nearly every frame and solved through the
-// solver's pelvis prior, falls short (measured with the solver of this
-// issue's date, 60 frames, seed 1; left leg P-MPJPE % thigh / knee RMSE):
-//   0°: 3.3 % / 3.1°    20°: 4.1 % / 2.8°    45°: 4.4 % / 3.4° (93 % cover)
-// (the near leg: 2.5 % / 0.25°, 3.2 % / 0.79°, 4.9 % / 1.69°).
-// Disabled until the solver meets it (run with
-// --gtest_also_run_disabled_tests to see the numbers).
-TEST_P(NonPlanarDirection, DISABLED_BothLegsMeetTheRealMotionTargets) {
+// solver's pelvis prior (its line between the legs' normals,
+// SolveOptions::pelvis_axis_weight), meets it at 20° only (60 frames, seed
+// 1; left leg coverage / P-MPJPE % thigh / knee RMSE; along the far leg's
+// own normal before):
+//   0°: 100 / 3.28 % / 3.04° (3.32 % / 3.10°)
+//   20°: 100 / 3.89 % / 2.46° (4.08 % / 2.81°)
+//   45°: 93.3 / 4.26 % / 3.48° (4.28 % / 4.06°)
+// (the near leg: 2.48 % / 0.25°, 3.23 % / 0.79°, 4.91 % / 1.69°). 0° and
+// 45° disabled until met (--gtest_also_run_disabled_tests shows them);
+// their achieved numbers are asserted below.
+class NonPlanarBothLegs : public ::testing::TestWithParam<int> {};
+
+TEST_P(NonPlanarBothLegs, MeetTheRealMotionTargets) {
   const int direction = GetParam();
   const EvalResult r =
       RunAndEvaluate("nonplanar-" + std::to_string(direction),
                      testing::NonPlanarScenario(direction, kFrames));
-  ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, 0.0);
+  ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, kPlanarCoveragePct);
 }
 
-INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarDirection,
-                         ::testing::Values(0, 20, 45));
+INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarBothLegs, ::testing::Values(20));
+INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, NonPlanarBothLegs,
+                         ::testing::Values(0, 45));
+
+// Where a target is missed: the achieved (seeded) numbers, with a little
+// margin, so that a regression shows.
+TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
+  const struct {
+    bool mocap;
+    int direction;
+    const char* leg;
+    double max_pmpjpe_pct, max_knee_deg, min_coverage_pct;
+  } achieved[] = {
+      {false, 0, "left", 3.5, 3.3, 95},    // 3.28 % / 3.04°, 100 %
+      {false, 45, "left", 4.5, 3.8, 90},   // 4.26 % / 3.48°, 93.3 %
+      {true, 0, "left", 3.9, 3.1, 95},     // 3.71 % / 2.89°, 98.3 %
+      {true, 20, "right", 5.6, 3.6, 90},   // 5.38 % / 3.38°, 95 %
+      {true, 45, "right", 5.8, 4.7, 85},   // 5.47 % / 4.45°, 88.3 %
+      // Not the recorded walk's left leg at 45°: its numbers follow the
+      // tracker's re-acquisition of its knee (above), not the solver.
+  };
+  for (const auto& a : achieved) {
+    const std::string name = std::string(a.mocap ? "mocap-" : "nonplanar-") +
+                             std::to_string(a.direction);
+    const EvalResult r = RunAndEvaluate(
+        name, a.mocap ? testing::MocapScenario(a.direction, kFrames)
+                      : testing::NonPlanarScenario(a.direction, kFrames));
+    const LegMetrics* leg = r.Find(a.leg);
+    ASSERT_NE(leg, nullptr) << name;
+    EXPECT_LE(leg->pmpjpe_pct_thigh, a.max_pmpjpe_pct) << name << " " << a.leg;
+    EXPECT_LE(leg->knee_rmse_deg, a.max_knee_deg) << name << " " << a.leg;
+    EXPECT_GE(leg->coverage_pct, a.min_coverage_pct) << name << " " << a.leg;
+  }
+}
 
 // --thigh-length 0.44 on a clip whose true thigh is 0.44 m: metres.
 TEST(RunAccuracy, KnownThighLengthGivesMetres) {

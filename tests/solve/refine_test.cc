@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "coplanar/core/error.h"
 #include "solve/synthetic_leg.h"
@@ -107,6 +108,62 @@ TEST(Refine, RecoversNoiseFreeModelFromPerturbedPlane) {
     EXPECT_LT((points[0] * scale - leg.waist[f]).norm(), 1e-6);
     EXPECT_LT((points[2] * scale - leg.ankle[f]).norm(), 1e-6);
   }
+}
+
+// The first-joint prior with an axis (the pelvis's lateral axis): a hidden
+// waist lies where the line through the target along the axis meets the
+// plane, not at the foot of the perpendicular from the target.
+TEST(Refine, FirstJointPriorFollowsTheAxisLine) {
+  testing::SyntheticLegOptions o;
+  o.camera = DistortedCamera();
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  Chain c = MakeChain(leg, o.camera);
+  const Plane truth = Plane::FromNormal(leg.normal);
+  ChainModel exact;
+  ASSERT_TRUE(InitialChainModel(c.rays, truth, &exact));
+  const double L = exact.lengths[0];
+  // An axis 31 deg from the plane's normal; targets a quarter thigh back
+  // along it from the true waist (plane units: reference_scale 1).
+  const Eigen::Vector3d axis =
+      (leg.normal + 0.6 * leg.normal.cross(Eigen::Vector3d::UnitY()))
+          .normalized();
+  ChainPriors priors;
+  priors.first_joint_sd = 0.05 * L;
+  priors.first_length_reference = L;
+  priors.first_joint_target.assign(o.frames, Eigen::Vector3d::Constant(NAN));
+  priors.first_joint_axis.assign(o.frames, axis);
+  c.pixels.visible.assign(c.pixels.pixels.size(), 1);
+  for (int f = 1; f < o.frames; f += 2) {
+    c.pixels.visible[3 * f] = 0;  // waist hidden
+    priors.first_joint_target[f] = exact.Points(f)[0] - 0.25 * L * axis;
+  }
+  auto worst_waist_error = [&](const ChainPriors& p) {
+    ChainModel model = exact;
+    for (int f = 1; f < o.frames; f += 2) {
+      model.origin[f] += Eigen::Vector2d(0.05 * L, -0.03 * L);
+    }
+    RefineChain(c.pixels, o.camera, PlaneConstraint::kGeneral,
+                RefineOptions(), &model, &p);
+    double worst = 0.0;
+    for (int f = 1; f < o.frames; f += 2) {
+      worst = std::max(
+          worst, (model.Points(f)[0] - exact.Points(f)[0]).norm() / L);
+    }
+    return worst;
+  };
+  EXPECT_LT(worst_waist_error(priors), 1e-4);
+  ChainPriors no_axis = priors;
+  no_axis.first_joint_axis.clear();  // the foot of the perpendicular
+  EXPECT_GT(worst_waist_error(no_axis), 0.02);
+  // Weight 0: the plane's own normal, as without an axis; halfway: the
+  // line misses the true waist.
+  ChainPriors weighted = priors;
+  weighted.first_joint_axis_weight = 0.0;
+  EXPECT_NEAR(worst_waist_error(weighted), worst_waist_error(no_axis), 1e-9);
+  weighted.first_joint_axis_weight = 0.5;
+  EXPECT_GT(worst_waist_error(weighted), 1e-3);
+  weighted.first_joint_axis_weight = 1.5;
+  EXPECT_THROW(worst_waist_error(weighted), std::invalid_argument);
 }
 
 TEST(Refine, NormalSdMatchesSpreadOverNoiseSeeds) {

@@ -6,9 +6,11 @@
 // per leg over the whole clip, P-MPJPE as % of the true thigh, knee-angle
 // RMSE without alignment, coverage).
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -258,6 +260,135 @@ inline std::string FloorRow(const std::string& name, const SynthTruth& t) {
   return out;
 }
 
+// The far leg's waist: per frame, the estimate's waist after the leg's
+// similarity alignment (Umeyama over all of the leg's joints, as the
+// P-MPJPE) against the truth, mm; split by whether the waist marker was
+// detected. Also the knee-angle RMSE split by whether the knee was detected.
+struct WaistErrors {
+  double hidden_rms_mm = NAN, detected_rms_mm = NAN;
+  int hidden = 0, detected = 0;
+  double knee_hidden_rmse_deg = NAN, knee_detected_rmse_deg = NAN;
+  int knee_hidden = 0, knee_detected = 0;
+};
+inline double KneeFlexionDeg(const Eigen::Vector3d& w, const Eigen::Vector3d& k,
+                             const Eigen::Vector3d& a) {
+  const Eigen::Vector3d u = (k - w).normalized(), v = (a - k).normalized();
+  return std::acos(std::clamp(u.dot(v), -1.0, 1.0)) * 180.0 / M_PI;
+}
+inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
+                                const std::string& leg) {
+  WaistErrors e;
+  const char* joints[3] = {"waist", "knee", "ankle"};
+  const JointTrajectory* est[3];
+  const JointTrajectory* tru[3];
+  const MarkerTrack* trk[3];
+  for (int j = 0; j < 3; ++j) {
+    est[j] = o.result.trajectories.Find(leg, joints[j]);
+    tru[j] = o.truth.truth.Find(leg, joints[j]);
+    trk[j] = o.tracks.Find(leg, joints[j]);
+    if (!est[j] || !tru[j] || !trk[j]) return e;
+  }
+  std::vector<int> frames;
+  for (int f = 0; f < o.tracks.num_frames(); ++f) {
+    bool ok = true;
+    for (int j = 0; j < 3; ++j) ok = ok && est[j]->camera[f].allFinite();
+    if (ok) frames.push_back(f);
+  }
+  if (frames.size() < 3) return e;
+  Eigen::Matrix3Xd src(3, 3 * frames.size()), dst(3, 3 * frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      src.col(3 * i + j) = est[j]->camera[frames[i]];
+      dst.col(3 * i + j) = tru[j]->camera[frames[i]];
+    }
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
+  auto aligned = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>());
+  };
+  double sh = 0, sd = 0, kh = 0, kd = 0;
+  const bool dump = std::getenv("COPLANAR_WAIST_DUMP") != nullptr;
+  const JointTrajectory* other_w =
+      o.truth.truth.Find(leg == "left" ? "right" : "left", "waist");
+  // The truth's own pelvis prior: the foot of the perpendicular from the
+  // true other waist onto the best plane through the leg's true points.
+  Eigen::Vector3d plane_n = Eigen::Vector3d::UnitZ(), plane_c = Eigen::Vector3d::Zero();
+  {
+    std::vector<Eigen::Vector3d> pts;
+    for (int f = 0; f < o.tracks.num_frames(); ++f)
+      for (int j = 0; j < 3; ++j) pts.push_back(tru[j]->camera[f]);
+    for (const auto& p : pts) plane_c += p / pts.size();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) cov += (p - plane_c) * (p - plane_c).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    plane_n = es.eigenvectors().col(0);
+  }
+  for (int f : frames) {
+    if (dump) {
+      const Eigen::Vector3d ow = other_w->camera[f];
+      const Eigen::Vector3d foot = ow - (ow - plane_c).dot(plane_n) * plane_n;
+      const Eigen::Vector3d perr = foot - tru[0]->camera[f];
+      const Eigen::Vector3d th = (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
+      const Eigen::Vector3d tg = plane_n.cross(th).normalized();
+      std::printf("PRIOR %s f%3d truth-prior err along-thigh %6.1f tangential %6.1f mm\n",
+                  leg.c_str(), f, 1000 * perr.dot(th), 1000 * perr.dot(tg));
+    }
+    if (dump) {
+      const Eigen::Vector3d err = aligned(est[0]->camera[f]) - tru[0]->camera[f];
+      // Pelvis frame of the truth: across = far hip - near hip.
+      const Eigen::Vector3d thigh = (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
+      const Eigen::Vector3d across = (tru[0]->camera[f] - other_w->camera[f]);
+      const Eigen::Vector3d n = across.normalized();
+      const Eigen::Vector3d tang = n.cross(thigh).normalized();
+      std::printf("DUMP %s f%3d seen %d/%d/%d err along-thigh %6.1f tangential %6.1f normal %6.1f mm; knee err %6.2f truth knee %5.1f\n",
+                  leg.c_str(), f, trk[0]->status[f] == MarkerStatus::kDetected,
+                  trk[1]->status[f] == MarkerStatus::kDetected,
+                  trk[2]->status[f] == MarkerStatus::kDetected,
+                  1000 * err.dot(thigh), 1000 * err.dot(tang), 1000 * err.dot(n),
+                  KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f], est[2]->camera[f]) -
+                      KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f], tru[2]->camera[f]),
+                  KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f], tru[2]->camera[f]));
+    }
+    const double d =
+        1000.0 * (aligned(est[0]->camera[f]) - tru[0]->camera[f]).norm();
+    const bool seen = trk[0]->status[f] == MarkerStatus::kDetected;
+    (seen ? sd : sh) += d * d;
+    ++(seen ? e.detected : e.hidden);
+    const double ke = KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f],
+                                     est[2]->camera[f]) -
+                      KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
+                                     tru[2]->camera[f]);
+    const bool knee_seen = trk[1]->status[f] == MarkerStatus::kDetected;
+    (knee_seen ? kd : kh) += ke * ke;
+    ++(knee_seen ? e.knee_detected : e.knee_hidden);
+  }
+  if (e.hidden) e.hidden_rms_mm = std::sqrt(sh / e.hidden);
+  if (e.detected) e.detected_rms_mm = std::sqrt(sd / e.detected);
+  if (e.knee_hidden) e.knee_hidden_rmse_deg = std::sqrt(kh / e.knee_hidden);
+  if (e.knee_detected)
+    e.knee_detected_rmse_deg = std::sqrt(kd / e.knee_detected);
+  return e;
+}
+inline std::string WaistHeader() {
+  return "waist error after alignment (RMS mm: hidden n / detected n) and "
+         "knee RMSE (deg: knee hidden n / detected n)\n";
+}
+inline std::string WaistRow(const std::string& name, const ScenarioOutcome& o) {
+  std::string out;
+  for (const char* leg : {"right", "left"}) {
+    const WaistErrors e = MeasureWaist(o, leg);
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "%-32s %-6s waist %6.1f mm (%3d) / %6.1f mm (%3d)   knee "
+                  "%5.2f (%3d) / %5.2f (%3d)\n",
+                  name.c_str(), leg, e.hidden_rms_mm, e.hidden,
+                  e.detected_rms_mm, e.detected, e.knee_hidden_rmse_deg,
+                  e.knee_hidden, e.knee_detected_rmse_deg, e.knee_detected);
+    out += line;
+  }
+  return out;
+}
+
 // The scenarios of the end-to-end issue.
 inline Scenario DefaultClip() {
   Scenario s;
@@ -265,10 +396,14 @@ inline Scenario DefaultClip() {
   return s;
 }
 
-inline Scenario MocapClip(double walk_direction_deg) {
+// `trochanter`: the waist marker on the lateral hip (MocapOptions::
+// waist_at_trochanter, synth's default) or at the hip joint centre.
+inline Scenario MocapClip(double walk_direction_deg, bool trochanter = true) {
   Scenario s;
-  s.name = "mocap btk_Gait " + std::to_string(int(walk_direction_deg)) + " deg";
+  s.name = std::string(trochanter ? "mocap btk_Gait " : "mocap HJC waist ") +
+           std::to_string(int(walk_direction_deg)) + " deg";
   s.synth.motion = MotionSource::kMocap;
+  s.synth.mocap.waist_at_trochanter = trochanter;
 #ifdef COPLANAR_TEST_DATA_DIR
   s.synth.mocap.path =
       std::string(COPLANAR_TEST_DATA_DIR) + "/mocap/btk_Gait.trc";

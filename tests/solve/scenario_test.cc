@@ -42,6 +42,8 @@ std::vector<Scenario> AllScenarios() {
   std::vector<Scenario> all = {testing::DefaultClip()};
   for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::NonPlanarClip(d));
   for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::MocapClip(d));
+  for (double d : {0.0, 20.0, 45.0})
+    all.push_back(testing::MocapClip(d, false));
   return all;
 }
 
@@ -61,6 +63,10 @@ TEST(SolverScenario, PrintsTable) {
     }
   }
   std::printf("%s", table.c_str());
+  std::printf("%s", testing::WaistHeader().c_str());
+  for (const Scenario& s : AllScenarios()) {
+    std::printf("%s", testing::WaistRow(s.name, Outcome(s)).c_str());
+  }
   std::printf("%s", testing::FloorHeader().c_str());
   for (const Scenario& s : AllScenarios()) {
     std::printf("%s", testing::FloorRow(s.name, Outcome(s).truth).c_str());
@@ -131,8 +137,12 @@ TEST(SolverScenario, KnownThighLengthGivesMetres) {
 // at 45 deg); pelvis rotation and obliquity move the true hip 13 mm (mean)
 // off the prior's line, and a knee hidden behind the near leg next to a
 // nearly straight leg (solved from the lengths) magnifies that into the
-// knee angle. Where a target is missed the achieved (seeded) numbers are
-// asserted, with a little margin.
+// knee angle. The prior's line runs between the legs' normals
+// (SolveOptions::pelvis_axis_weight): along the far leg's own normal, 6-7
+// deg off at 20/45 deg, the far waist was 31/36 mm off instead of 17/23 mm
+// and the far knee RMSE 2.95/3.52 deg instead of 2.10/3.40. Where a target
+// is missed the achieved (seeded) numbers are asserted, with a little
+// margin.
 struct Bound {
   double direction_deg;
   const char* leg;
@@ -144,12 +154,11 @@ TEST(SolverScenario, NonPlanarGaitAccuracy) {
       {0, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
       {0, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
       {20, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
-      // Knee target 2.5 deg missed: 3.29 deg achieved.
-      {20, "left", kHardMaxPmpjpePct, 3.5},
+      {20, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},  // 3.78 / 2.10
       {45, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
-      // Targets missed: 5.79 % / 3.82 deg achieved (one plane for the
+      // Targets missed: 5.45 % / 3.40 deg achieved (one plane for the
       // whole clip cannot do better than 3.5 %: the printed floor).
-      {45, "left", 6.1, 4.0},
+      {45, "left", 5.7, 3.6},
   };
   for (const Bound& b : bounds) {
     const ScenarioOutcome& o = Outcome(testing::NonPlanarClip(b.direction_deg));
@@ -162,25 +171,20 @@ TEST(SolverScenario, NonPlanarGaitAccuracy) {
   }
 }
 
-// Recorded motion (btk_Gait.trc). Synth's waist there is the hip joint
-// centre (medial) while knee and ankle are lateral skin markers: the
-// hip-knee-ankle triangle is not planar at all -- it turns from sagittal
-// (knee flexed) to nearly frontal (knee straight) in every stride, and its
-// 3D angle never falls below about 13 deg where the sagittal one reaches
-// 1 deg. One plane per leg cannot follow that even with the truth's own
-// best plane per 8 frames (4.7-7 %, 6-12 deg: asserted below). Each marker
-// does move in a plane, parallel to the others and offset along the normal
-// (+56 mm knee, +18 mm ankle from the hip joint centre, right leg), which
-// the solver's joint offsets model; that floor is 2.8-5.2 % and 0.8-1.9 deg
-// over the whole clip. The solver gets close on the far (left) leg, whose
-// pelvis prior fixes its plane, and meets both targets there at 20 deg; on
-// the near leg the data prefer a plane tilted 20 deg about the horizontal
-// with larger offsets (the skin markers also slide: the thigh's length
-// varies by +-1.7 %). Achieved (seeded) numbers asserted with a little
-// margin.
+// Recorded motion (btk_Gait.trc). Synth's waist marker is by default on
+// the lateral hip (a virtual trochanter: the hip joint centre moved
+// laterally by the lateral knee marker's offset from the knee centre,
+// MocapOptions::waist_at_trochanter), like the lateral knee and ankle
+// markers; with the waist at the hip joint centre (medial) the
+// hip-knee-ankle triangle turns from sagittal to nearly frontal in every
+// stride and one plane per 8 frames cannot follow it (the truth's own best
+// plane: knee RMSE above 2.5 deg, asserted below) while parallel offset
+// planes can. With the lateral waist one plane per clip comes within
+// 1.7-3.4 deg (printed floor). Achieved (seeded) numbers asserted with a
+// little margin where the targets are missed.
 TEST(SolverScenario, MocapWalkWithSkinMarkers) {
   for (double d : {0.0, 20.0, 45.0}) {
-    const ScenarioOutcome& o = Outcome(testing::MocapClip(d));
+    const ScenarioOutcome& o = Outcome(testing::MocapClip(d, false));
     for (const char* leg : {"right", "left"}) {
       const testing::PlanarFloor one_plane =
           testing::ComputePlanarFloor(o.truth, leg, 8);
@@ -191,22 +195,38 @@ TEST(SolverScenario, MocapWalkWithSkinMarkers) {
       EXPECT_LT(offsets.knee_rmse_deg, kHardMaxKneeRmseDeg) << leg << " " << d;
     }
   }
-  const Bound bounds[] = {
-      {0, "right", kHardMaxPmpjpePct, 4.6},  // knee target missed: 4.31
-      {0, "left", kHardMaxPmpjpePct, 3.0},   // knee target missed: 2.79
-      {20, "right", 5.6, 5.4},               // missed: 5.35 % / 5.14 deg
-      {20, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
-      {45, "right", 7.5, 4.4},  // missed: 7.10 % / 4.18 deg
-      {45, "left", 5.9, 3.9},   // missed: 5.64 % / 3.68 deg
+  struct MocapBound {
+    double direction_deg;
+    bool trochanter;
+    const char* leg;
+    double pmpjpe_pct, knee_rmse_deg, min_coverage_pct;
   };
-  for (const Bound& b : bounds) {
-    const ScenarioOutcome& o = Outcome(testing::MocapClip(b.direction_deg));
+  const MocapBound bounds[] = {
+      // Lateral waist (default): achieved % / deg in the comments.
+      {0, true, "right", 5.4, kHardMaxKneeRmseDeg, 80},  // 5.10 / 2.05
+      {0, true, "left", kHardMaxPmpjpePct, 3.5, 80},     // 3.64 / 3.22
+      {20, true, "right", 5.6, 4.9, 80},                 // 5.34 / 4.65
+      {20, true, "left", kHardMaxPmpjpePct, 3.9, 80},    // 3.77 / 3.63
+      {45, true, "right", 6.5, 4.5, 80},                 // 6.22 / 4.24
+      {45, true, "left", kHardMaxPmpjpePct, 3.3, 80},    // 4.62 / 2.97
+      // Waist at the hip joint centre.
+      {0, false, "right", kHardMaxPmpjpePct, 4.6, 80},  // 4.89 / 4.31
+      {0, false, "left", kHardMaxPmpjpePct, 3.0, 80},   // 3.40 / 2.72
+      {20, false, "right", 5.6, 5.4, 80},               // 5.35 / 5.14
+      {20, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg, 80},
+      {45, false, "right", 7.5, 4.4, 80},  // 7.10 / 4.18
+      {45, false, "left", kHardMaxPmpjpePct, 3.7, 80},  // 4.92 / 3.43
+  };
+  for (const MocapBound& b : bounds) {
+    const ScenarioOutcome& o =
+        Outcome(testing::MocapClip(b.direction_deg, b.trochanter));
     const LegMetrics& m = o.Leg(b.leg);
-    EXPECT_LE(m.pmpjpe_pct_thigh, b.pmpjpe_pct)
-        << b.leg << " at " << b.direction_deg << " deg";
-    EXPECT_LE(m.knee_rmse_deg, b.knee_rmse_deg)
-        << b.leg << " at " << b.direction_deg << " deg";
-    EXPECT_GE(m.coverage_pct, 80.0) << b.leg << " at " << b.direction_deg;
+    const std::string what = std::string(b.leg) + " at " +
+                             std::to_string(int(b.direction_deg)) + " deg" +
+                             (b.trochanter ? "" : " (HJC waist)");
+    EXPECT_LE(m.pmpjpe_pct_thigh, b.pmpjpe_pct) << what;
+    EXPECT_LE(m.knee_rmse_deg, b.knee_rmse_deg) << what;
+    EXPECT_GE(m.coverage_pct, b.min_coverage_pct) << what;
   }
 }
 
@@ -224,5 +244,44 @@ TEST(SolverScenario, JointOffsetsOnlyWhereMarkersLeaveThePlane) {
   EXPECT_TRUE(any);
 }
 
+}  // namespace
+}  // namespace coplanar
+
+namespace coplanar {
+namespace {
+// Exploration (not an acceptance test): variants of the solver options on
+// the hard scenarios, selected with COPLANAR_EXPLORE.
+TEST(SolverScenario, DISABLED_Explore) {
+  std::string table = testing::ScenarioHeader();
+  const char* what = std::getenv("COPLANAR_EXPLORE");
+  const std::string w = what ? what : "";
+  for (double d : {0.0, 20.0, 45.0}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      Scenario s = w.find("np") != std::string::npos
+                       ? testing::NonPlanarClip(d)
+                       : testing::MocapClip(d, w.find("hjc") == std::string::npos);
+      if (w.find("axis") != std::string::npos) {
+        // The pelvis prior's line along the far leg's own normal (before)
+        // and along the near leg's.
+        if (variant == 1) s.solve.pelvis_axis_weight = 0, s.name += " own-axis";
+        if (variant == 2) {
+          s.solve.pelvis_axis_weight = 1, s.name += " near-axis";
+        }
+      } else {
+        if (variant == 1) s.solve.joint_offsets = false, s.name += " no-off";
+        if (variant == 2) {
+          s.solve.window_mode = WindowMode::kAll, s.name += " all";
+        }
+      }
+      const ScenarioOutcome o = RunScenario(s);
+      table += testing::ScenarioRow(s.name, o);
+      table += testing::WaistRow(s.name, o);
+      if (w.find("brief") != std::string::npos) {
+        table += o.result.BriefReport();
+      }
+    }
+  }
+  std::printf("%s", table.c_str());
+}
 }  // namespace
 }  // namespace coplanar

@@ -379,6 +379,9 @@ TEST(SolveOptions, CheckNamesTheBadFieldAndValue) {
   o.pelvis_sd_thigh = 0;
   EXPECT_NE(message(o).find("pelvis_sd_thigh = 0"), std::string::npos);
   o = SolveOptions();
+  o.pelvis_axis_weight = 1.5;
+  EXPECT_NE(message(o).find("pelvis_axis_weight = 1.5"), std::string::npos);
+  o = SolveOptions();
   o.length_ratio_sd = -1;
   EXPECT_NE(message(o).find("length_ratio_sd = -1"), std::string::npos);
   o = SolveOptions();

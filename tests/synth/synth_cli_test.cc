@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "coplanar/core/trajectories.h"
 #include "test_util.h"
 
 namespace coplanar {
@@ -44,6 +45,56 @@ TEST(SynthCli, MotionFileClipWarnsAboutTheMalformedHeader) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("NumMarkers"), std::string::npos) << r.output;
+}
+
+// The recorded walk's automatic waist is on the lateral hip; the flag puts
+// it back at the (medial) hip joint centre and, at the recorded size,
+// changes nothing of the shank.
+TEST(SynthCli, WaistAtHipCentreMovesOnlyTheWaistMedially) {
+  testing::TempDir dir("cli");
+  const std::string common =
+      std::string(" --motion ") + COPLANAR_TEST_DATA_DIR +
+      "/mocap/btk_Gait.trc --keep-size --frames 6 --width 320 --height 180 "
+      "--quiet";
+  const auto lateral =
+      testing::RunCoplanar("synth --out " + (dir / "lateral") + common);
+  const auto medial = testing::RunCoplanar(
+      "synth --out " + (dir / "medial") + common + " --waist-at-hip-centre");
+  ASSERT_EQ(lateral.exit_code, 0) << lateral.output;
+  ASSERT_EQ(medial.exit_code, 0) << medial.output;
+  const Trajectories3D a = ReadTrajectoriesCsv(dir / "lateral/truth.csv");
+  const Trajectories3D b = ReadTrajectoriesCsv(dir / "medial/truth.csv");
+  for (const char* leg : {"right", "left"}) {
+    const JointTrajectory* wa = a.Find(leg, "waist");
+    const JointTrajectory* wb = b.Find(leg, "waist");
+    const JointTrajectory* ka = a.Find(leg, "knee");
+    const JointTrajectory* kb = b.Find(leg, "knee");
+    const JointTrajectory* aa = a.Find(leg, "ankle");
+    const JointTrajectory* ab = b.Find(leg, "ankle");
+    ASSERT_TRUE(wa && wb && ka && kb && aa && ab) << leg;
+    for (size_t f = 0; f < wa->camera.size(); ++f) {
+      // The waist moves half a knee width (centimetres) relative to the
+      // knee; the shank is untouched (the walker may be re-centred).
+      const double moved = ((wa->camera[f] - ka->camera[f]) -
+                            (wb->camera[f] - kb->camera[f]))
+                               .norm();
+      EXPECT_GT(moved, 0.02) << leg << " frame " << f;
+      EXPECT_LT(moved, 0.10) << leg << " frame " << f;
+      EXPECT_LT(((aa->camera[f] - ka->camera[f]) -
+                 (ab->camera[f] - kb->camera[f]))
+                    .norm(),
+                1e-4)  // 0.1 mm: the heading is taken from the waists
+          << leg;
+    }
+  }
+  // The lateral waists are further apart than the hip joint centres.
+  const double lateral_width = (a.Find("right", "waist")->camera[0] -
+                                a.Find("left", "waist")->camera[0])
+                                   .norm();
+  const double medial_width = (b.Find("right", "waist")->camera[0] -
+                               b.Find("left", "waist")->camera[0])
+                                  .norm();
+  EXPECT_GT(lateral_width, medial_width + 0.04);
 }
 
 TEST(SynthCli, UnwritableOutputIsExit2OneLineAndLeavesNothing) {

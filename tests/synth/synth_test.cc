@@ -119,15 +119,15 @@ TEST(GenerateTruth, SideViewHidesTheFarLegAtTimesAndTruthSaysSo) {
     EXPECT_LT(v, n) << joint;
     EXPECT_GT(v, n / 2) << joint;
   }
-  // Hidden <=> kLost in 2D and kModel in 3D; partly covered discs count as
-  // hidden.
+  // Hidden <=> kLost in 2D and kModel in 3D; discs covered by
+  // kHiddenCoverFraction or more count as hidden.
   for (size_t m = 0; m < t.truth2d.markers.size(); ++m) {
     for (int f = 0; f < n; ++f) {
       const bool visible = t.Visible(m, f);
       EXPECT_EQ(t.truth.joints[m].source[f],
                 visible ? PointSource::kMeasured : PointSource::kModel);
       if (visible) {
-        EXPECT_DOUBLE_EQ(t.visible_fraction[m][f], 1.0);
+        EXPECT_GT(t.visible_fraction[m][f], 1.0 - kHiddenCoverFraction);
       }
     }
   }

@@ -92,6 +92,50 @@ TEST(Detector, HalfCoveredMarkerIsRejectedAsLopsided) {
   EXPECT_EQ(stats.rejected_asymmetry + stats.rejected_shape, 1);
 }
 
+// A marker with a chord cut off by a body part (grey, drawn over it) is
+// refused by the outline test, which the older gates let through; the
+// whole marker is kept.
+TEST(Detector, MarkerWithAChordCutOffIsRejectedByItsOutline) {
+  const MarkerSet markers = MarkerSet::Default();
+  DetectOptions no_gate;
+  no_gate.max_edge_deficit_px = 0;
+  MarkerDetector with(markers, DetectOptions()), without(markers, no_gate);
+  const double r = 9.0, depth = 2.0;  // ~10 % of the disc covered
+  for (int t = 0; t < 8; ++t) {
+    const double angle = t * M_PI / 4 + 0.3;
+    const Eigen::Vector2d c(80.3, 70.6), n(std::cos(angle), std::sin(angle));
+    cv::Mat whole(140, 160, CV_8UC3, kGrey);
+    DrawDisc(&whole, c, r, kGreen);
+    cv::Mat cut = whole.clone();
+    // Half-plane beyond the chord at distance r - depth from the centre.
+    const Eigen::Vector2d e = c + (r - depth) * n, d(-n.y(), n.x());
+    auto pt = [](const Eigen::Vector2d& p) {
+      return cv::Point(static_cast<int>(std::lround(p.x() * 16)),
+                       static_cast<int>(std::lround(p.y() * 16)));
+    };
+    const cv::Point quad[4] = {pt(e + 30 * d), pt(e + 30 * d + 30 * n),
+                               pt(e - 30 * d + 30 * n), pt(e - 30 * d)};
+    cv::fillConvexPoly(cut, quad, 4, cv::Scalar(60, 70, 90), cv::LINE_AA, 4);
+    for (cv::Mat* img : {&whole, &cut}) {
+      cv::GaussianBlur(*img, *img, cv::Size(0, 0), 0.6);
+      AddNoise(img, 2.0, 30 + t);
+    }
+    DetectStats stats;
+    const auto w = with.Detect(whole, nullptr, &stats);
+    ASSERT_EQ(w.size(), 1u) << "angle " << angle;
+    EXPECT_LT(w[0].edge_deficit_px, 0.3) << "angle " << angle;
+    EXPECT_EQ(with.Detect(cut, nullptr, &stats).size(), 0u)
+        << "angle " << angle;
+    EXPECT_EQ(stats.rejected_edge, 1);
+    const auto u = without.Detect(cut);
+    ASSERT_EQ(u.size(), 1u) << "the other gates pass it; angle " << angle;
+    EXPECT_GT(u[0].edge_deficit_px, DetectOptions().max_edge_deficit_px);
+  }
+  DetectOptions bad;
+  bad.max_edge_deficit_px = NAN;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
 TEST(Detector, MarkerCutByTheImageBorderIsRejected) {
   MarkerDetector detector(MarkerSet::Default(), DetectOptions());
   cv::Mat img(120, 160, CV_8UC3, kGrey);

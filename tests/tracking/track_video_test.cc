@@ -94,11 +94,9 @@ class TrackVideoTest : public ::testing::Test {
     // Every detected row, hidden in the truth or not, is the marker itself.
     EXPECT_LE(s.max_error_px, kMaxDetectedErrorPx) << name;
     EXPECT_EQ(s.far_rows, 0) << name;
-    // A marker a fifth or more covered is never reported as detected.
-    // (Synth calls a marker hidden already when an occluder comes within
-    // 1 px of its disc; those uncovered markers may be detected, and the
-    // check above keeps them within 2 px.)
-    EXPECT_EQ(s.hidden_fifth_covered_detected, 0) << name;
+    // Hidden markers (synth: >= 5 % of the disc covered by a nearer body
+    // part as drawn) are predicted or lost, never detected.
+    EXPECT_EQ(s.hidden_detected, 0) << name;
     EXPECT_EQ(r.report.legs_found.size(), 2u) << name;
     return s;
   }

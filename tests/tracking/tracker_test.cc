@@ -137,6 +137,38 @@ TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
   }
 }
 
+// A marker back after a gap is often still partly covered (coming out from
+// behind the other leg): its blob must then look whole (size, roundness and
+// outline: TrackerOptions::returning_cover_score). Here the knee, hidden for
+// 3 frames, comes back for one frame with a quarter of its area missing (a
+// blob the older shape test alone, whose area term counts less after a gap,
+// takes).
+TEST(Tracker, MarkerBackAfterAGapMustLookWhole) {
+  const ToyWalker w;
+  const int hide_from = 20, partial = 23;  // hidden 20-22, partial at 23
+  auto draw = [&](int f, cv::Mat* img) {
+    std::set<std::pair<int, int>> hidden;
+    if (f >= hide_from && f <= partial) hidden.insert({0, 1});
+    DrawWalker(w, f, img, hidden);
+    if (f == partial) {
+      DrawDisc(img, w.Joint(f, 0, 1), std::sqrt(0.75) * w.radius, kColour[0]);
+    }
+  };
+  const Frames out = RunTracker(40, draw);
+  for (int f = hide_from; f <= partial; ++f) {
+    EXPECT_EQ(out[f][0][1].status, MarkerStatus::kPredicted) << "frame " << f;
+  }
+  for (int f = partial + 1; f < 40; ++f) {
+    ASSERT_EQ(out[f][0][1].status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((out[f][0][1].pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+  }
+  // Without the rule the partial blob is taken.
+  TrackerOptions off;
+  off.returning_cover_score = 0;
+  EXPECT_EQ(RunTracker(40, draw, off)[partial][0][1].status,
+            MarkerStatus::kDetected);
+}
+
 void ExpectStickerNeverTaken(const ToyWalker& w) {
   const int hide_from = 20, hide_to = 34;
   // A marker-sized green sticker where the hidden knee passes.

@@ -10,6 +10,7 @@
 // grid; each surviving component is then refined at full resolution in its
 // bounding box (exact HSV test, components, moments, weighted centroid).
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -49,6 +50,18 @@ struct DetectOptions {
   // centroid). Grossly lopsided blobs are rejected here; the tracker also
   // compares each blob with the marker's usual shape. <= 0 disables.
   double max_asymmetry = 1.5;
+  // Outline test: a marker with a chord cut off by a nearer body part
+  // lacks weight on one side. The blob's weight is binned in 16 sectors
+  // around its centroid; for windows of 3..6 adjacent sectors (67-135 deg)
+  // the weight missing against an even share, divided by the window's arc
+  // length, is a mean depth in pixels (Detection::edge_deficit_px).
+  // A whole marker measures 0.05-0.3 px (0.44 px at most over 3756 marker-
+  // frames of synth H.264 clips, radii 6-10 px); a cover of 7-10 % of the
+  // disc (a chord ~1.5-2 px deep) 0.7-0.9 px. Blobs above this are
+  // rejected. <= 0 disables the gate (the measure is still reported; the
+  // tracker uses it). Measured last, only on blobs that pass the other
+  // gates.
+  double max_edge_deficit_px = 0.6;
   CentroidWeighting weighting = CentroidWeighting::kIntensity;
   // Intensity weighting: pixels count with hue up to this much outside the
   // leg's range (OpenCV hue units, 0..180) so that blended edge pixels are
@@ -77,6 +90,7 @@ struct Detection {
   double area_px = 0.0;     // coverage area, pixels^2
   double circularity = 0.0; // see DetectOptions::min_circularity
   double asymmetry = 0.0;   // see DetectOptions::max_asymmetry
+  double edge_deficit_px = 0.0;  // see DetectOptions::max_edge_deficit_px
 };
 
 // Counts of what the gates removed in one call (for reports and tests).
@@ -85,6 +99,7 @@ struct DetectStats {
   long rejected_area = 0;
   long rejected_shape = 0;    // circularity
   long rejected_asymmetry = 0;
+  long rejected_edge = 0;      // outline cut (max_edge_deficit_px)
   long rejected_border = 0;
   long pixels_scanned = 0;    // coarse samples classified
   long coarse_components = 0; // connected components of the coarse scan
@@ -120,6 +135,12 @@ class MarkerDetector {
 std::vector<Detection> DetectMarkers(
     const cv::Mat& bgr, const MarkerSet& markers, const DetectOptions& options,
     const std::vector<SearchWindow>* windows = nullptr);
+
+// Outline deficit of weighted samples {x, y, weight} with centroid (cx,
+// cy), total weight m0 and area-equivalent radius (see
+// DetectOptions::max_edge_deficit_px), pixels.
+double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
+                   double cx, double cy, double m0, double radius);
 
 // Exact OpenCV 8-bit HSV of one BGR pixel (hue 0..180, s and v 0..255).
 void BgrToHsv(int b, int g, int r, int* h, int* s, int* v);

@@ -133,6 +133,15 @@ struct ChainPriors {
   // hidden waist, the other leg's waist: both hips lie on a line along the
   // legs' (parallel) plane normal. reference_scale is then refined.
   std::vector<Eigen::Vector3d> first_joint_target;
+  // Per frame (empty or NaN = the plane's normal): a direction, camera
+  // frame (normalised here) -- the other leg's plane normal. The line then
+  // runs along first_joint_axis_weight * axis + (1 - weight) * this plane's
+  // unit normal (the pelvis's lateral axis between the legs' normals), and
+  // the target is where the line through reference_scale * point meets the
+  // plane, so it turns less with this plane's (possibly poorly determined)
+  // normal. Ignored where the line is more than 60 deg from the normal.
+  std::vector<Eigen::Vector3d> first_joint_axis;
+  double first_joint_axis_weight = 1.0;  // in [0, 1]
   double first_joint_sd = 0.05;  // plane units (about 0.1 thigh)
   // Per frame and link (frame-major; empty or NaN = none): the link's
   // in-plane angle (ChainModel::angles) is pulled towards it, radians.

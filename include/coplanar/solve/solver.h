@@ -82,11 +82,12 @@ struct SolveOptions {
   // up to 2 frames at the ends) -- across at most this many frames.
   int max_fill_frames = 8;       // frames, >= 0
   double fill_angle_sd_deg = 6.0;  // prior sd of an interpolated angle, deg
-  // The pelvis prior: a leg's hidden waist lies near the foot of the
-  // perpendicular from the other leg's waist (solved first: the leg whose
-  // waist is detected most) onto its plane -- the hips sit on one line
-  // along the legs' (nearly parallel) plane normals. Its sd is a fraction
-  // of the thigh length (pelvis rotation and obliquity move it).
+  // The pelvis prior: a leg's hidden waist lies near where the line from
+  // the other leg's waist (solved first: the leg whose waist is detected
+  // most) along the pelvis's lateral axis (pelvis_axis_weight) meets its
+  // plane -- the hips sit on one line across the legs' (nearly parallel)
+  // planes. Its sd is a fraction of the thigh length (pelvis rotation and
+  // obliquity move it).
   // Markers beside the joint centres (a lateral knee marker, a medial hip
   // joint centre) move in parallel planes offset along the normal: each
   // chosen window is refitted with joint offsets (RefineOptions::
@@ -95,6 +96,14 @@ struct SolveOptions {
   bool joint_offsets = true;
   bool pelvis_prior = true;
   double pelvis_sd_thigh = 0.05;  // thigh lengths, > 0
+  // The line of the pelvis prior (the pelvis's lateral axis) runs along
+  // pelvis_axis_weight * (the first leg's plane normal, well determined
+  // from its markers) + (1 - weight) * (the other leg's own normal, which
+  // turns with that leg's poorly determined plane and carries the target
+  // with it). 0.5: the bisector -- the two legs' planes turn symmetrically
+  // away from the sagittal plane (toe-out, pelvis rotation). Dimensionless,
+  // in [0, 1]; 0 = the old foot of the perpendicular onto the leg's plane.
+  double pelvis_axis_weight = 0.5;
   // With the pelvis prior, the legs' thighs are taken equally long (the
   // scale that relates the legs), with this relative sd.
   bool equal_legs = true;

@@ -15,9 +15,29 @@
 // projection of the 3D marker point (Camera::PixelFromCamera), so the blob
 // centroid is the truth pixel. (A projected sphere is an ellipse whose
 // centroid lies (r/z)^2 * tan(angle) off the projected centre: < 0.05 px at
-// the defaults; the disc model avoids that bias.) A marker counts as visible
-// only when no pixel of its disc is covered by a nearer body part and the
-// disc lies inside the image.
+// the defaults; the disc model avoids that bias.)
+//
+// Hidden markers (truth visible = 0): a marker is hidden when its disc is
+// not wholly inside the image (1 px margin), or when nearer primitives
+// (body parts, the other leg's markers, a shirt print) cover at least
+// kHiddenCoverFraction of its disc's area, "cover" meaning as drawn: the
+// primitives' outlines grown by kDrawnGrowthPx. A marker nearly touched
+// by a body part but not covered is visible.
+//  - kDrawnGrowthPx = 0.6: OpenCV's anti-aliased fills (cv::circle,
+//    cv::fillConvexPoly with LINE_AA, which draw the body) put their 50 %
+//    edge 0.55-0.72 px outside the nominal outline (measured, radii 5-40
+//    px and straight edges), so a body part covers that much more than its
+//    geometry says. Markers are drawn with exact coverage (no growth).
+//  - kHiddenCoverFraction = 0.05: slivers below it are what pixels cannot
+//    show. A whole marker's blob in an H.264 clip (4:2:0: colour at half
+//    resolution, a 6 px marker is 6 chroma samples across) varies by
+//    itself by about as much: over 3756 uncovered marker-frames of 12
+//    clips (720p/1080p, noise 2-3, blur 0.6-1) its area was down to 4.3 %
+//    under the disc's (1st percentile) and its outline deficit up to
+//    0.44 px, while a 5 % cover is a chord about 0.9 px deep on a 6 px
+//    marker (1.1 px on 9 px). Such a sliver still moves the centroid, by
+//    up to ~0.06 x radius.
+// SynthTruth::visible_fraction is 1 - the covered fraction so defined.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -59,6 +79,15 @@ struct MocapOptions {
   // a trochanter or ASIS marker. Give a name to use that marker instead.
   std::string right_waist, right_knee, right_ankle;
   std::string left_waist, left_knee, left_ankle;
+  // Where the automatic waist (hip joint centre from the pelvis markers)
+  // puts the marker: true = on the lateral hip over the greater trochanter,
+  // as the marker protocol asks (the hip joint centre moved along the
+  // femur's medio-lateral axis -- medial to lateral knee marker -- by the
+  // lateral knee marker's offset from the knee centre, so that waist, knee
+  // and ankle markers are all lateral skin markers); false = the hip joint
+  // centre itself (medial, inside the pelvis). Needs medial knee markers
+  // (e.g. R.Knee.Medial); without them the hip joint centre is used.
+  bool waist_at_trochanter = true;
   double start_s = 0.0;  // skip this much of the recording
   // Scale the motion so that the mean thigh length is SynthOptions::
   // thigh_length_m (true) or keep the recorded size (false).
@@ -136,6 +165,10 @@ struct SynthPose {
   Eigen::Vector3d walker_forward;  // unit: direction of walking
 };
 
+// See "Hidden markers" above.
+constexpr double kDrawnGrowthPx = 0.6;
+constexpr double kHiddenCoverFraction = 0.05;
+
 struct SynthTruth {
   Camera camera;
   MarkerSet markers;
@@ -145,8 +178,9 @@ struct SynthTruth {
   // Distorted pixels. Visible: kDetected; hidden (occluded or outside the
   // image): kLost, but `pixel` keeps the true projection (finite).
   Tracks2D truth2d;
-  // Per truth2d.markers[i], per frame: fraction of the disc not covered
-  // (1 = fully visible; visible <=> 1 and inside the image) and radius.
+  // Per truth2d.markers[i], per frame: fraction of the disc not covered by
+  // nearer primitives as drawn nor outside the image (1 = whole; visible
+  // <=> > 1 - kHiddenCoverFraction and inside the image) and radius.
   std::vector<std::vector<double>> visible_fraction;
   std::vector<std::vector<double>> radius_px;
   std::vector<SynthPose> poses;  // per frame

@@ -70,6 +70,18 @@ struct TrackerOptions {
   // changed meanwhile). Scaled up by 8 px / radius for markers smaller than
   // 8 px (their shapes are noisier). <= 0 disables.
   double partial_shape_loss = 0.12;
+  // A marker not measured in the previous frame (after a gap, or a joint
+  // never seen) is usually coming out from behind what hid it, and its
+  // first frames back are often still partly covered. Such a blob is also
+  // refused when its cover score exceeds this: the sum of its area lost
+  // against the marker's running area (/ 0.07), its circularity lost
+  // against the marker's running circularity (/ 0.06) and its outline
+  // deficit (Detection::edge_deficit_px) above 0.14 px (/ 0.14 px), each
+  // term 1 at the 1 % tail of whole markers. Measured over 16 synth H.264
+  // clips: whole markers score up to 2.24 (99.5th percentile; 3.9 at
+  // most), markers 5-15 % covered that pass the other gates 2.5-8.5.
+  // A whole marker refused waits one more frame. 0 disables.
+  double returning_cover_score = 2.25;
   // A blob larger than this x the marker's running area has merged with
   // something: not a measurement.
   double merged_area_ratio = 1.4;
