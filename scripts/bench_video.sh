@@ -34,7 +34,7 @@ for _ in 1 2 3 4 5; do
     sed -n 's/.*rtime=\([0-9.]*\)s.*/\1/p' | tail -1)
   fps=$(awk -v n="$frames" -v t="$rtime" 'BEGIN{printf "%.1f", n / t}')
   best_ffmpeg=$(awk -v a="$best_ffmpeg" -v b="$fps" 'BEGIN{print (b > a) ? b : a}')
-  json=$(COPLANAR_BENCH_CLIP="$clip" "$bench" --benchmark_filter='BM_VideoReaderDecode/threads:0/prefetch:2/' \
+  json=$(COPLANAR_BENCH_CLIP="$clip" "$bench" --benchmark_filter='BM_VideoReaderDecode/threads:0/prefetch:4/' \
     --benchmark_min_time=0.3 --benchmark_format=json 2>/dev/null)
   fps=$(printf '%s\n' "$json" | grep '"items_per_second"' | sed 's/.*: *\([0-9.e+]*\).*/\1/' | head -1)
   best_reader=$(awk -v a="$best_reader" -v b="$fps" 'BEGIN{printf "%.1f", (b > a) ? b : a}')
@@ -44,7 +44,7 @@ ratio=$(awk -v a="$reader_fps" -v b="$best_ffmpeg" 'BEGIN{printf "%.2f", a / b}'
 
 echo "clip: $clip ($size, $frames frames)"
 echo "ffmpeg -f null decode: $best_ffmpeg fps (best of 5 rounds)"
-echo "VideoReader decode to BGR: $reader_fps fps (best of 5 rounds, interleaved)"
+echo "VideoReader decode to BGR: $reader_fps fps (best of 5 rounds, interleaved; opening not timed, as ffmpeg's rtime)"
 echo "decode ratio VideoReader/ffmpeg: $ratio (target >= 0.9)"
 if [ -x "$synth_bench" ]; then
   sjson=$("$synth_bench" --benchmark_filter='BM_SynthRenderFrame/720/|BM_SynthClip720p' \

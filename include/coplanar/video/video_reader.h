@@ -14,7 +14,7 @@ struct VideoReaderOptions {
   // Frames a background thread decodes ahead of Read() (bounded memory:
   // this many YUV frames); the caller's BGR conversion then overlaps
   // decoding. 0 = decode on the caller's thread. Same frames either way.
-  int prefetch_frames = 2;
+  int prefetch_frames = 4;
 };
 
 struct VideoFrame {
