@@ -49,10 +49,6 @@ constexpr int kSectors = 16;
 constexpr int kMinWindow = 3;  // 67.5 deg
 constexpr int kMaxWindow = 6;  // 135 deg
 
-}  // namespace
-
-namespace {
-
 // tan(22.5 deg), and cos / sin of 22.5 deg and 45 deg.
 constexpr double kTan22 = 0.41421356237309503;
 constexpr double kCos22 = 0.92387953251128674;
@@ -613,8 +609,8 @@ std::vector<Detection> DetectMarkers(const cv::Mat& bgr,
   }
   key << '|' << options.coarse_step << ' ' << options.min_area_fraction << ' '
       << options.max_area_fraction << ' ' << options.min_circularity << ' '
-      << options.max_asymmetry << ' ' << options.max_edge_deficit_px << ' ' << static_cast<int>(options.weighting)
-      << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
+      << options.max_asymmetry << ' ' << options.max_edge_deficit_px << ' '
+      << static_cast<int>(options.weighting) << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
       << options.reject_border << ' ' << options.refine_margin_px;
   if (!cached || cached_key != key.str()) {
     cached = std::make_unique<MarkerDetector>(markers, options);
