@@ -57,6 +57,11 @@ struct Slot {
 struct Leg {
   std::vector<Slot> slots;
   std::vector<double> link;  // running pixel length of link k (0 = unknown)
+  // Range of link k's measured pixel lengths in units of the leg's mean
+  // marker radius (0 = never measured): the link's image length changes
+  // with depth (as the radii do) and with its orientation when the leg's
+  // plane is not fronto-parallel.
+  std::vector<double> link_lo, link_hi;
   std::vector<bool> borrowed;  // link k not measured yet: from another leg
   std::vector<Blob> blobs;
   int next_id = 0;
@@ -158,6 +163,31 @@ struct MarkerTracker::Impl {
   double SlotGate(const Leg& leg, const Slot& s) const {
     return BaseGate(leg, s.radius > 0 ? s.radius : MeanRadius(leg)) *
            (1 + options.gate_growth * s.misses);
+  }
+  // The pixel lengths link k may have at a leg scale (mean marker radius)
+  // `scale`: its running length (taken to the scale) and the lengths it was
+  // measured at, relative to the marker radius, over the clip so far.
+  void LinkRange(const Leg& leg, int k, double scale, double* lo,
+                 double* hi) const {
+    const double now = MeanRadius(leg);
+    const double l = leg.link[k] * (now > 0 && scale > 0 ? scale / now : 1.0);
+    *lo = *hi = l;
+    if (leg.link_hi[k] > 0 && scale > 0) {
+      *lo = std::min(*lo, leg.link_lo[k] * scale);
+      *hi = std::max(*hi, leg.link_hi[k] * scale);
+    }
+  }
+  // Whether `length` fits link k's range at `scale` within `tolerance`
+  // (relative); *excess = how far outside the range, relative (0 inside).
+  bool LinkFits(const Leg& leg, int k, double length, double scale,
+                double tolerance, double* excess = nullptr) const {
+    double lo, hi;
+    LinkRange(leg, k, scale, &lo, &hi);
+    const double e = length < lo ? (lo - length) / lo
+                     : length > hi ? (length - hi) / hi
+                                   : 0.0;
+    if (excess) *excess = e;
+    return e <= tolerance;
   }
   Blob* FindBlob(Leg& leg, int id) {
     for (Blob& b : leg.blobs) {
@@ -274,7 +304,8 @@ struct MarkerTracker::Impl {
   }
   void Acquire(int leg_index, const std::vector<Detection>& all);
   bool LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
-               const std::vector<bool>& have, int j, double tolerance) const;
+               const std::vector<bool>& have, int j, double tolerance,
+               bool range) const;
 };
 
 MarkerTracker::MarkerTracker(const MarkerSet& markers,
@@ -289,6 +320,8 @@ MarkerTracker::MarkerTracker(const MarkerSet& markers,
     leg.slots.resize(lm.joints.size());
     leg.link.assign(lm.joints.size() - 1, 0.0);
     leg.borrowed.assign(lm.joints.size() - 1, false);
+    leg.link_lo.assign(lm.joints.size() - 1, 0.0);
+    leg.link_hi.assign(lm.joints.size() - 1, 0.0);
     impl_->legs.push_back(std::move(leg));
   }
   impl_->stats.blobs_per_leg.assign(markers.legs.size(), 0);
@@ -396,17 +429,25 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
 }
 
 // Whether joint j at pos[j] keeps the lengths of its links to the joints
-// next to it that have a position this frame (have[]).
+// next to it that have a position this frame (have[]): their running
+// lengths, or with `range` (a joint back after a gap) the range of lengths
+// each link was seen at (Leg::link_lo/hi).
 bool MarkerTracker::Impl::LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
                                   const std::vector<bool>& have, int j,
-                                  double tolerance) const {
+                                  double tolerance, bool range) const {
   const int n = static_cast<int>(pos.size());
+  const double scale = MeanRadius(leg);
   for (int k : {j - 1, j + 1}) {
     if (k < 0 || k >= n || !have[k]) continue;
-    const double expected = leg.link[std::min(j, k)];
+    const int link = std::min(j, k);
+    const double expected = leg.link[link];
     if (!(expected > 0)) continue;
     const double length = (pos[j] - pos[k]).norm();
-    if (std::abs(length - expected) > tolerance * expected) return false;
+    if (range) {
+      if (!LinkFits(leg, link, length, scale, tolerance)) return false;
+    } else if (std::abs(length - expected) > tolerance * expected) {
+      return false;
+    }
   }
   return true;
 }
@@ -435,14 +476,22 @@ void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
     s.det = blob->det;
   }
   // Resolve broken links: refuse the measurement that fits its own
-  // prediction worse, until the chain is consistent.
+  // prediction worse, until the chain is consistent. A link not measured in
+  // the previous frame (an end back after a gap) may have turned meanwhile:
+  // it is held to the range of lengths it was seen at.
+  const double scale = MeanRadius(leg);
   for (;;) {
     int worst = -1;
     for (int j = 0; j + 1 < n; ++j) {
       if (!have[j] || !have[j + 1] || !(leg.link[j] > 0)) continue;
       const double length = (pos[j] - pos[j + 1]).norm();
-      if (std::abs(length - leg.link[j]) <=
-          options.link_tolerance * leg.link[j]) {
+      const Slot& a = leg.slots[j];
+      const Slot& b = leg.slots[j + 1];
+      const bool returning =
+          a.misses > 0 || !a.has_pos || b.misses > 0 || !b.has_pos;
+      if (returning ? LinkFits(leg, j, length, scale, options.link_tolerance)
+                    : std::abs(length - leg.link[j]) <=
+                          options.link_tolerance * leg.link[j]) {
         continue;
       }
       worst = residual[j] >= residual[j + 1] ? j : j + 1;
@@ -472,15 +521,22 @@ bool MarkerTracker::Impl::RigidHistory(int leg_index, const Blob& blob,
     if (frame - f > 4 * options.confirm_frames + 8) break;
     const TrackerFrame* tf = const_cast<Impl*>(this)->RecentFrame(f);
     if (!tf) break;
+    // The leg's scale (mean marker radius) then: the walker's distance
+    // changes every length alike.
+    double scale = 0;
+    int radii = 0;
+    for (const TrackedMarker& tm : tf->legs[leg_index]) {
+      if (tm.radius_px > 0) scale += tm.radius_px, ++radii;
+    }
+    scale = radii ? scale / radii : 0;
     bool any = false;
     for (int k : {j - 1, j + 1}) {
       if (k < 0 || k >= n || !(leg.link[std::min(j, k)] > 0)) continue;
       const TrackedMarker& tm = tf->legs[leg_index][k];
       if (tm.status != MarkerStatus::kDetected) continue;
-      const double expected = leg.link[std::min(j, k)];
       const double length = (it->pixel - tm.pixel).norm();
-      if (std::abs(length - expected) >
-          0.6 * options.link_tolerance * expected) {
+      if (!LinkFits(leg, std::min(j, k), length, scale,
+                    0.6 * options.link_tolerance)) {
         return false;
       }
       any = true;
@@ -535,14 +591,26 @@ bool RigidChain(const std::vector<const Blob*>& chain, int frames,
 }  // namespace
 
 void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
-  // Earlier blobs smaller or less round than the blob at its fullest were
-  // partly hidden (e.g. a marker coming out from behind the other leg).
-  double area = legs[leg_index].slots[j].area;
+  // Earlier blobs less round than the blob at its roundest, or smaller than
+  // it at its fullest in the frames around, were partly hidden (e.g. a
+  // marker coming out from behind the other leg). Only nearby frames are
+  // compared for size: the marker's depth, hence its area, changes by up
+  // to ~6 % a frame (a walker going away obliquely, a foot in swing).
+  constexpr int kAreaFrames = 2;
   double circ = legs[leg_index].slots[j].circularity;
   for (const Blob::Seen& h : blob.history) {
-    area = std::max(area, h.area);
     circ = std::max(circ, h.circularity);
   }
+  auto area_near = [&](int f) {
+    double a = 0;
+    for (const Blob::Seen& h : blob.history) {
+      if (std::abs(h.frame - f) <= kAreaFrames) a = std::max(a, h.area);
+    }
+    if (frame - f <= kAreaFrames) {
+      a = std::max(a, legs[leg_index].slots[j].area);
+    }
+    return a;
+  };
   // Every frame filled in is one in which the joint was not measured, as
   // for a marker coming back (see TrackerOptions::returning_cover_score):
   // going back in time from the blob's current (accepted) measurement,
@@ -559,7 +627,7 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
       continue;
     }
     const double loss =
-        (1 - h.circularity / circ) + 0.5 * (1 - h.area / area);
+        (1 - h.circularity / circ) + 0.5 * (1 - h.area / area_near(f));
     if (options.partial_shape_loss > 0 &&
         loss > ShapeTolerance(std::sqrt(h.area / M_PI))) {
       continue;
@@ -653,6 +721,7 @@ void MarkerTracker::Impl::Rebind(int leg_index,
         }
         bool ok = true;
         int constraints = 0;
+        const double scale = MeanRadius(leg);
         cost = 1.0;
         for (int k = 0; k < n && ok; ++k) {
           if (k == j || !have[k]) continue;
@@ -666,12 +735,22 @@ void MarkerTracker::Impl::Rebind(int leg_index,
           if (!ok || !all_known) continue;
           const double length = (d.pixel - pos[k]).norm();
           if (std::abs(j - k) == 1) {
-            const double rel = std::abs(length - expected) / expected;
-            ok = rel <= options.link_tolerance;
-            cost += rel / options.link_tolerance;
+            // The link may have turned and the walker moved since the joint
+            // was last seen: its length must lie in the range the link was
+            // seen at (relative to the markers' size, i.e. depth).
+            const int link = std::min(j, k);
+            ok = LinkFits(leg, link, length, scale, options.link_tolerance);
+            cost += std::abs(length - leg.link[link]) / leg.link[link] /
+                    options.link_tolerance;
             ++constraints;
           } else {
-            ok = length <= expected * (1 + options.link_tolerance) &&
+            double longest = 0;
+            for (int m = std::min(j, k); m < std::max(j, k); ++m) {
+              double lo, hi;
+              LinkRange(leg, m, scale, &lo, &hi);
+              longest += hi;
+            }
+            ok = length <= longest * (1 + options.link_tolerance) &&
                  length >= 0.3 * expected;
           }
         }
@@ -691,8 +770,10 @@ void MarkerTracker::Impl::Rebind(int leg_index,
     std::vector<Vec2> p2 = pos;
     std::vector<bool> h2 = measured;
     p2[c.slot] = d.pixel;
-    if (!LinksOk(leg, p2, h2, c.slot, options.link_tolerance)) continue;
     const bool was_lost = !s.has_pos;
+    if (!LinksOk(leg, p2, h2, c.slot, options.link_tolerance, was_lost)) {
+      continue;
+    }
     s.blob = blob.id;
     blob.slot = c.slot;
     s.det = blob.det;
@@ -991,6 +1072,12 @@ const TrackerFrame& MarkerTracker::Update(
                         ? 0.8 * leg.link[k] + 0.2 * length
                         : length;
       leg.borrowed[k] = false;
+      const double radius = m.MeanRadius(leg);
+      if (radius > 0) {
+        const double q = length / radius;
+        leg.link_lo[k] = leg.link_hi[k] > 0 ? std::min(leg.link_lo[k], q) : q;
+        leg.link_hi[k] = std::max(leg.link_hi[k], q);
+      }
     }
     m.UpdateBorrowed(static_cast<int>(l));
     // Clutter: blobs beside a leg whose every marker is measured.
@@ -1021,6 +1108,11 @@ const TrackerFrame& MarkerTracker::Update(
         if (s.det >= 0 || !(s.area > 0)) continue;
         s.area *= factor;
         s.radius *= std::sqrt(factor);
+      }
+      // So do the links not measured this frame.
+      for (size_t k = 0; k + 1 < leg.slots.size(); ++k) {
+        if (leg.slots[k].det >= 0 && leg.slots[k + 1].det >= 0) continue;
+        leg.link[k] *= std::sqrt(factor);
       }
     }
   }

@@ -69,14 +69,14 @@ TEST_P(PlanarDirection, MeetsThePlanarTargets) {
 
 INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection, ::testing::Values(20));
 // At 45° the far (left) leg falls short of the coverage only (60 frames):
-// 93.3 % of frames (P-MPJPE 0.12 % of the thigh, knee RMSE 0.25° are fine;
-// the right leg: 100 %, 0.06 %, 0.08°). The 4 missing frames: 11 and 46,
-// where only its waist is seen (knee and ankle behind the near leg for one
-// frame; the solver needs two anchored joints), and 58-59, where the
-// tracker has lost the visible knee at the end of the clip and the ankle is
-// hidden. Filling 11 and 46 by interpolating both link angles reaches
-// 96.7 % but puts their knee angles ~8° off (RMSE 1.53°): not done.
-// Disabled until it is met.
+// 76.7 % of frames (P-MPJPE 0.10 % of the thigh, knee RMSE 0.15° are fine;
+// the right leg: 100 %, 0.06 %, 0.08°), the same before and after the
+// tracker's depth-aware re-acquisition (an earlier build gave 93.3 %). The
+// missing frames are at the end of the clip: the knee, hidden in 52-55, is
+// visible again in 56-59, too few frames to confirm it before the clip
+// ends, while the visible ankle is predicted or lost in 48-56 after its
+// gap in 46-47 (not diagnosed further; likely the stale running size of
+// the recorded walk's left ankle, below). Disabled until it is met.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
                          ::testing::Values(45));
 
@@ -84,23 +84,24 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
 // the other directions; synth's waist marker on the lateral hip (virtual
 // trochanter, MocapOptions::waist_at_trochanter). Measured (60 frames, seed
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
-//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.71 % / 2.89°
-//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.26 % / 2.12°
-//   45°: 88.3 / 5.47 % / 4.45° | 90.0 / 8.50 % / 15.3°
-// (with the tracker being reworked at the time, a later build gave the
-// left leg 3.40 % / 2.39° at 20° and 66.7 / 6.99 % / 10.6° at 45°)
+//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.73 % / 2.94°
+//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.40 % / 2.39°
+//   45°: 95.0 / 4.57 % / 3.06° | 78.3 / 6.12 % / 2.63°
+// (45° before the tracker's depth-aware re-acquisition: 88.3 / 5.47 % /
+// 4.45° | 66.7 / 6.99 % / 10.6°, the left knee lost in frames 33-59 while
+// visible and the right leg's markers in 5-10; an earlier build 90.0 /
+// 8.50 % / 15.3° for the left leg)
 // (waist at the hip joint centre, before: 5.8/7.6 | 6.6/6.0, 6.2/5.9 |
-// 7.5/8.6, 8.1/7.3 | 8.2/11.0). At 45° the left leg's gap to the solver
-// alone (4.6 % / 3.0° on the exact 2D truth) is the tracker's: its knee
-// track, hidden in frames 24-32, is never re-acquired when the marker
-// reappears (lost in frames 33-59 while visible; the report counts 0
-// re-acquisitions), and the right leg's markers are lost in frames 5-8
-// while visible. With those 35 visible samples restored from truth2d.csv
-// `coplanar solve` gives right 4.57 % / 3.06°, left 3.77 % / 2.40°. No
-// identity switches, swapped legs or mislabelled joints: every detected
-// sample is within 0.3 px of its own truth. Both legs meet the targets
-// nowhere yet: disabled; the legs that do are asserted below, the others'
-// achieved numbers after that.
+// 7.5/8.6, 8.1/7.3 | 8.2/11.0). At 45° the right leg is now solver-bound
+// (the exact 2D truth gives the same 4.57 % / 3.06°); the left leg's gap
+// to the solver alone (3.77 % / 2.40° on the exact 2D truth) is still
+// partly the tracker's: its ankle, back after gaps in frames 24 and 54-55,
+// is refused as partly covered while visible (frames 25-31, 34-35, 56-59:
+// its depth changed during the gap, and the running size it is compared
+// with is stale). No identity switches, swapped legs or mislabelled
+// joints: every detected sample is within 0.3 px of its own truth. Both
+// legs meet the targets nowhere yet: disabled; the legs that do are
+// asserted below, the others' achieved numbers after that.
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
@@ -119,8 +120,7 @@ TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{0, "right"}, {20, "left"}};  // 4.43 % / 1.93°, 3.26 % / 2.12°
-                                           // (3.40 % / 2.39°, see above)
+  } met[] = {{0, "right"}, {20, "left"}};  // 4.43 % / 1.93°, 3.40 % / 2.39°
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -191,11 +191,11 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
   } achieved[] = {
       {false, 0, "left", 3.5, 3.3, 95},    // 3.28 % / 3.04°, 100 %
       {false, 45, "left", 4.5, 3.8, 90},   // 4.26 % / 3.48°, 93.3 %
-      {true, 0, "left", 3.9, 3.1, 95},     // 3.71 % / 2.89°, 98.3 %
+      {true, 0, "left", 3.9, 3.1, 95},     // 3.73 % / 2.94°, 98.3 %
       {true, 20, "right", 5.6, 3.6, 90},   // 5.38 % / 3.38°, 95 %
-      {true, 45, "right", 5.8, 4.7, 85},   // 5.47 % / 4.45°, 88.3 %
-      // Not the recorded walk's left leg at 45°: its numbers follow the
-      // tracker's re-acquisition of its knee (above), not the solver.
+      {true, 45, "right", 4.8, 3.3, 92},   // 4.57 % / 3.06°, 95 %
+      // Still partly tracker-bound (its ankle, above); a regression guard.
+      {true, 45, "left", 6.5, 2.9, 75},    // 6.12 % / 2.63°, 78.3 %
   };
   for (const auto& a : achieved) {
     const std::string name = std::string(a.mocap ? "mocap-" : "nonplanar-") +

@@ -28,17 +28,28 @@ struct ToyWalker {
   double link = 100.0;
   double radius = 6.0;
   double leg_offset = 150.0;  // between the legs' waists, pixels
+  // A walker going away obliquely: image sizes (links, radii) scale by
+  // 1 / (1 + recede x frame) (perspective, depth growing linearly), and the
+  // legs' swing is seen foreshortened by `oblique` (cos of the angle between
+  // the legs' plane and the image plane).
+  double recede = 0.0;
+  double oblique = 1.0;
+  double Scale(int frame) const { return 1.0 / (1.0 + recede * frame); }
+  double Radius(int frame) const { return radius * Scale(frame); }
   Eigen::Vector2d Joint(int frame, int leg, int joint) const {
     const double phase = 2 * M_PI * frame / 30.0 + leg * M_PI;
-    const Eigen::Vector2d waist(100 + speed * frame + leg_offset * leg,
+    const double scale = Scale(frame);
+    const Eigen::Vector2d waist(100 + speed * frame + leg_offset * leg * scale,
                                 120 + 3 * std::sin(2 * phase));
     if (joint == 0) return waist;
+    const double l = link * scale;
     const double thigh = 0.35 * std::sin(phase);
     const Eigen::Vector2d knee =
-        waist + link * Eigen::Vector2d(std::sin(thigh), std::cos(thigh));
+        waist + l * Eigen::Vector2d(oblique * std::sin(thigh), std::cos(thigh));
     if (joint == 1) return knee;
     const double shank = thigh - 0.3 * (1 + std::sin(phase + 1.0));
-    return knee + link * Eigen::Vector2d(std::sin(shank), std::cos(shank));
+    return knee +
+           l * Eigen::Vector2d(oblique * std::sin(shank), std::cos(shank));
   }
 };
 
@@ -81,7 +92,7 @@ void DrawWalker(const ToyWalker& w, int f, cv::Mat* img,
   for (int leg = 0; leg < 2; ++leg) {
     for (int j = 0; j < 3; ++j) {
       if (hidden.count({leg, j})) continue;
-      DrawDisc(img, w.Joint(f, leg, j), w.radius, kColour[leg]);
+      DrawDisc(img, w.Joint(f, leg, j), w.Radius(f), kColour[leg]);
     }
   }
 }
@@ -134,6 +145,50 @@ TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
   for (int f = 0; f < 60; ++f) {
     EXPECT_EQ(out[f][0][0].status, MarkerStatus::kDetected);
     EXPECT_EQ(out[f][0][2].status, MarkerStatus::kDetected);
+  }
+}
+
+// A walker going away at 45 deg to the image plane: while the knee is
+// hidden (and then lost), the walker's distance grows and the leg's links
+// shrink in the image (from 74 to 57 % of their size at the start), far
+// more than link_tolerance. The knee must be found again when it comes
+// back (links compared with the lengths they were seen at, relative to the
+// markers' size, which follows the distance).
+TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
+  ToyWalker w;
+  w.recede = 0.018;
+  w.oblique = std::cos(M_PI / 4);
+  w.radius = 8.0;
+  TrackerOptions options;
+  options.max_predicted_frames = 5;
+  const int frames = 55, hide_from = 15, hide_to = 36;  // inclusive
+  const Frames out = RunTracker(
+      frames,
+      [&](int f, cv::Mat* img) {
+        std::set<std::pair<int, int>> hidden;
+        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
+        DrawWalker(w, f, img, hidden);
+      },
+      options);
+  for (int f = hide_from + 5; f <= hide_to; ++f) {
+    EXPECT_EQ(out[f][0][1].status, MarkerStatus::kLost) << "frame " << f;
+  }
+  // Found again, with the frames since it came back filled in.
+  for (int f = hide_to + 1; f < frames; ++f) {
+    const TrackedMarker& knee = out[f][0][1];
+    ASSERT_EQ(knee.status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+  }
+  for (int f = 0; f < frames; ++f) {
+    for (int leg = 0; leg < 2; ++leg) {
+      for (int j = 0; j < 3; ++j) {
+        const TrackedMarker& m = out[f][leg][j];
+        if (leg == 0 && j == 1 && f >= hide_from && f <= hide_to) continue;
+        ASSERT_EQ(m.status, MarkerStatus::kDetected)
+            << "frame " << f << " leg " << leg << " joint " << j;
+        EXPECT_LT((m.pixel - w.Joint(f, leg, j)).norm(), kDrawnTolPx);
+      }
+    }
   }
 }
 

@@ -30,7 +30,10 @@
 // for up to max_predicted_frames, then `lost` (NaN). A predicted joint takes
 // a new blob near its prediction that moves like it; a lost joint takes a
 // new, moving blob that sits in vertical order among the leg's other joints
-// and kept its link lengths to them over the last frames (then backfilled).
+// and kept its link lengths to them over the last frames (then backfilled):
+// lengths within the range each link was measured at, relative to the
+// leg's marker radius (the walker's distance scales both; an oblique leg's
+// links also change with their orientation).
 // Blobs seen while every joint of their leg is measured are clutter and are
 // never bound.
 //
@@ -61,7 +64,9 @@ struct TrackerOptions {
   // Velocity update gain (1 = velocity from the last two positions only).
   double velocity_gain = 0.8;
   // A link's pixel length may differ from its running estimate by at most
-  // this fraction (measurements that break it are refused).
+  // this fraction (measurements that break it are refused). A joint back
+  // after a gap is held to the range the link was measured at (relative to
+  // the leg's marker radius), widened by this fraction.
   double link_tolerance = 0.25;
   // A blob is partly hidden, not a measurement, when its loss of shape
   // (1 - circularity / marker's running circularity) + w (1 - area /
