@@ -233,8 +233,20 @@ void OverlayRenderer::DrawLeg(const std::string& leg, int row, int traj_row,
         char buffer[32];
         std::snprintf(buffer, sizeof(buffer), "%.0f",
                       a->knee_flexion_deg[traj_row]);
+        // Every other leg's label on the left of its knee, so the labels
+        // of two legs do not overprint when the knees pass each other.
+        const std::vector<std::string> legs = tracks_.Legs();
+        const bool left_side =
+            (std::find(legs.begin(), legs.end(), leg) - legs.begin()) % 2 == 1;
+        int baseline = 0;
+        const int width =
+            cv::getTextSize(buffer, cv::FONT_HERSHEY_SIMPLEX, 0.9 * sc.font,
+                            sc.font_thickness + 2, &baseline)
+                .width;
+        const double x = left_side ? at.x() - 2.2 * sc.radius - width
+                                   : at.x() + 2.2 * sc.radius;
         Text(bgr, buffer,
-             cv::Point(static_cast<int>(at.x() + 2.2 * sc.radius),
+             cv::Point(static_cast<int>(x),
                        static_cast<int>(at.y() + 0.5 * sc.radius)),
              0.9 * sc.font, colour, sc.font_thickness);
       }
