@@ -52,6 +52,7 @@ struct Slot {
   int blob = -1;  // bound blob id
   int det = -1;   // accepted detection this frame
   int last_seen = -1;  // frame of the last accepted detection
+  double area_seen = 0;  // running area at the last accepted detection
 };
 
 struct Leg {
@@ -216,6 +217,39 @@ struct MarkerTracker::Impl {
            std::max(0.0, 1 - blob_circ / circ) / kCircSpread +
            std::max(0.0, edge_deficit - kEdgeMedian) / kEdgeSpread;
   }
+  // The walker's size change per frame: a running mean of the ratio of the
+  // running areas, before and after the frame, of the markers measured in
+  // it (1 = no change; smooth, unlike one frame's blob areas).
+  double depth_rate = 1.0;
+  // The area a marker not measured in the previous frame should have now,
+  // from `area`, its running area (followed since by the size change of
+  // the markers measured meanwhile, see Update()).
+  //  - Those running areas lag the areas by about a frame, and the size
+  //    change is applied after each frame: x depth_rate^2 brings it to now.
+  //  - The walker's depth changes along the walking direction, as does
+  //    the image x: a marker's size change since it was last seen goes
+  //    with its own horizontal displacement, not the leg's. The leg's
+  //    markers measured meanwhile changed size by `body` while moving
+  //    body_dx pixels; the marker, moving dx, by body^(dx / body_dx) (a
+  //    foot in swing moves, hence recedes, about twice as fast as the hip;
+  //    a foot in stance not at all), the exponent within 0 .. 2.5.
+  double ReturningArea(const Leg& leg, const Slot& s, const Detection& d,
+                       double area) const {
+    area *= depth_rate * depth_rate;
+    if (!(s.area > 0) || !(s.area_seen > 0) || s.last_seen < 0) return area;
+    double vx = 0;
+    int n = 0;
+    for (const Slot& o : leg.slots) {
+      if (&o == &s || !o.has_pos || o.misses > 0) continue;
+      vx += o.v.x(), ++n;
+    }
+    if (n == 0) return area;
+    const double body_dx = vx / n * (frame - s.last_seen);
+    if (std::abs(body_dx) < 2.0) return area;
+    const double dx = d.pixel.x() - s.last.x();
+    const double e = std::clamp(dx / body_dx, 0.0, 2.5);
+    return s.area_seen * std::pow(area / s.area_seen, e);
+  }
   // Whether a blob looks like the whole marker: not smaller and less round
   // than the marker usually is (partly hidden), not much larger (merged).
   // Joints never seen compare with the leg's other markers.
@@ -234,6 +268,12 @@ struct MarkerTracker::Impl {
       area /= n, circ /= n;
       misses = 0;
     }
+    // A marker not measured in the previous frame (after a gap, or a joint
+    // never seen) is usually coming out from behind what hid it.
+    const bool returning = s.misses > 0 || !s.has_pos;
+    // Its running area is from before the gap: the walker's depth may have
+    // changed its size meanwhile (see ReturningArea).
+    if (returning) area = ReturningArea(leg, s, d, area);
     if (d.area_px > options.merged_area_ratio * area) return false;
     if (options.partial_shape_loss <= 0) return true;
     // A marker's size changes quickly when it swings towards or away from
@@ -246,7 +286,6 @@ struct MarkerTracker::Impl {
     // seen) is usually coming out from behind what hid it: its first
     // frames back are often still partly covered. Its size, roundness and
     // outline together must be those of a whole marker.
-    const bool returning = s.misses > 0 || !s.has_pos;
     if (returning && options.returning_cover_score > 0) {
       const double own_circ = s.circularity > 0 ? s.circularity : circ;
       if (CoverScore(d.area_px, d.circularity, d.edge_deficit_px, area,
@@ -1037,6 +1076,7 @@ const TrackerFrame& MarkerTracker::Update(
                             : d.circularity;
         s.radius = s.radius > 0 ? 0.8 * s.radius + 0.2 * d.radius_px
                                 : d.radius_px;
+        s.area_seen = s.area;
         tm.pixel = d.pixel;
         tm.status = MarkerStatus::kDetected;
         tm.detection = s.det;
@@ -1103,6 +1143,7 @@ const TrackerFrame& MarkerTracker::Update(
   }
   if (before > 0 && after > 0) {
     const double factor = after / before;
+    m.depth_rate = 0.7 * m.depth_rate + 0.3 * factor;
     for (Leg& leg : m.legs) {
       for (Slot& s : leg.slots) {
         if (s.det >= 0 || !(s.area > 0)) continue;

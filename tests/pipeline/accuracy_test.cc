@@ -69,14 +69,15 @@ TEST_P(PlanarDirection, MeetsThePlanarTargets) {
 
 INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection, ::testing::Values(20));
 // At 45° the far (left) leg falls short of the coverage only (60 frames):
-// 76.7 % of frames (P-MPJPE 0.10 % of the thigh, knee RMSE 0.15° are fine;
-// the right leg: 100 %, 0.06 %, 0.08°), the same before and after the
-// tracker's depth-aware re-acquisition (an earlier build gave 93.3 %). The
-// missing frames are at the end of the clip: the knee, hidden in 52-55, is
-// visible again in 56-59, too few frames to confirm it before the clip
-// ends, while the visible ankle is predicted or lost in 48-56 after its
-// gap in 46-47 (not diagnosed further; likely the stale running size of
-// the recorded walk's left ankle, below). Disabled until it is met.
+// 91.7 % of frames (P-MPJPE 0.11 % of the thigh, knee RMSE 0.27° are fine;
+// the right leg: 100 %, 0.06 %, 0.08°). Before the returning marker's size
+// followed its depth (TrackerOptions::returning_cover_score) 76.7 % (0.10
+// % / 0.15°): the visible ankle was refused as partly covered in 48-56
+// after its gap in 46-47 (it is now detected in every visible frame; an
+// earlier build, before the cover score, gave 93.3 %). The frames still
+// missing are at the end of the clip: the knee, hidden in 44-55, is
+// visible again in 56-59, too few frames to confirm (re-acquire) it
+// before the clip ends. Disabled until it is met.
 INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
                          ::testing::Values(45));
 
@@ -86,22 +87,23 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
 //   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.73 % / 2.94°
 //   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.40 % / 2.39°
-//   45°: 95.0 / 4.57 % / 3.06° | 78.3 / 6.12 % / 2.63°
-// (45° before the tracker's depth-aware re-acquisition: 88.3 / 5.47 % /
+//   45°: 95.0 / 4.57 % / 3.06° | 98.3 / 3.73 % / 2.37°
+// (45° before the returning marker's size followed its depth: left 78.3 /
+// 6.12 % / 2.63°, its ankle, back after gaps in frames 24 and 54-55,
+// refused as partly covered while visible in 25-31, 34-35, 56-59, against
+// a running size from before the gap: a foot in swing recedes about twice
+// as fast as the hip; before the depth-aware re-acquisition: 88.3 / 5.47 % /
 // 4.45° | 66.7 / 6.99 % / 10.6°, the left knee lost in frames 33-59 while
 // visible and the right leg's markers in 5-10; an earlier build 90.0 /
 // 8.50 % / 15.3° for the left leg)
 // (waist at the hip joint centre, before: 5.8/7.6 | 6.6/6.0, 6.2/5.9 |
 // 7.5/8.6, 8.1/7.3 | 8.2/11.0). At 45° the right leg is now solver-bound
-// (the exact 2D truth gives the same 4.57 % / 3.06°); the left leg's gap
-// to the solver alone (3.77 % / 2.40° on the exact 2D truth) is still
-// partly the tracker's: its ankle, back after gaps in frames 24 and 54-55,
-// is refused as partly covered while visible (frames 25-31, 34-35, 56-59:
-// its depth changed during the gap, and the running size it is compared
-// with is stale). No identity switches, swapped legs or mislabelled
-// joints: every detected sample is within 0.3 px of its own truth. Both
-// legs meet the targets nowhere yet: disabled; the legs that do are
-// asserted below, the others' achieved numbers after that.
+// (the exact 2D truth gives the same 4.57 % / 3.06°), and so is the left
+// leg now (3.77 % / 2.40° on the exact 2D truth; every visible sample of
+// its markers is detected). No identity switches, swapped legs or
+// mislabelled joints: every detected sample is within 0.3 px of its own
+// truth. Both legs meet the targets nowhere yet: disabled; the legs that
+// do are asserted below, the others' achieved numbers after that.
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
@@ -120,7 +122,9 @@ TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{0, "right"}, {20, "left"}};  // 4.43 % / 1.93°, 3.40 % / 2.39°
+  } met[] = {{0, "right"},    // 4.43 % / 1.93°
+              {20, "left"},    // 3.40 % / 2.39°
+              {45, "left"}};   // 3.73 % / 2.37°
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -194,8 +198,6 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
       {true, 0, "left", 3.9, 3.1, 95},     // 3.73 % / 2.94°, 98.3 %
       {true, 20, "right", 5.6, 3.6, 90},   // 5.38 % / 3.38°, 95 %
       {true, 45, "right", 4.8, 3.3, 92},   // 4.57 % / 3.06°, 95 %
-      // Still partly tracker-bound (its ankle, above); a regression guard.
-      {true, 45, "left", 6.5, 2.9, 75},    // 6.12 % / 2.63°, 78.3 %
   };
   for (const auto& a : achieved) {
     const std::string name = std::string(a.mocap ? "mocap-" : "nonplanar-") +

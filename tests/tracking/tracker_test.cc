@@ -34,8 +34,18 @@ struct ToyWalker {
   // the legs' plane and the image plane).
   double recede = 0.0;
   double oblique = 1.0;
+  // With depth_along_x, each marker's size follows its own depth, growing
+  // with its image x (going away obliquely: depth grows along the walking
+  // direction, as x does), by `recede` per `speed` pixels: a foot in swing,
+  // moving faster than the hip, recedes faster; one in stance not at all.
+  bool depth_along_x = false;
   double Scale(int frame) const { return 1.0 / (1.0 + recede * frame); }
   double Radius(int frame) const { return radius * Scale(frame); }
+  double MarkerRadius(int frame, int leg, int joint) const {
+    if (!depth_along_x) return Radius(frame);
+    const double x = Joint(frame, leg, joint).x();
+    return radius / (1.0 + recede / speed * (x - 100));
+  }
   Eigen::Vector2d Joint(int frame, int leg, int joint) const {
     const double phase = 2 * M_PI * frame / 30.0 + leg * M_PI;
     const double scale = Scale(frame);
@@ -92,7 +102,8 @@ void DrawWalker(const ToyWalker& w, int f, cv::Mat* img,
   for (int leg = 0; leg < 2; ++leg) {
     for (int j = 0; j < 3; ++j) {
       if (hidden.count({leg, j})) continue;
-      DrawDisc(img, w.Joint(f, leg, j), w.Radius(f), kColour[leg]);
+      DrawDisc(img, w.Joint(f, leg, j), w.MarkerRadius(f, leg, j),
+               kColour[leg]);
     }
   }
 }
@@ -222,6 +233,44 @@ TEST(Tracker, MarkerBackAfterAGapMustLookWhole) {
   off.returning_cover_score = 0;
   EXPECT_EQ(RunTracker(40, draw, off)[partial][0][1].status,
             MarkerStatus::kDetected);
+}
+
+// Going away obliquely, a foot in swing recedes faster than the rest of the
+// leg: hidden for 4 frames of its swing, the ankle comes back whole with
+// 23 % of its area gone (against 12 % for the waist). Its blob
+// must be taken as soon as it is back, not refused as partly covered
+// against its size before the gap (TrackerOptions::returning_cover_score;
+// the leg's size change alone is not enough).
+TEST(Tracker, RecedingMarkerBackAfterAGapSmallerIsDetected) {
+  ToyWalker w;
+  w.recede = 0.02;
+  w.oblique = std::cos(M_PI / 4);
+  w.radius = 8.0;
+  w.depth_along_x = true;
+  const int frames = 45, hide_from = 29, hide_to = 32;  // inclusive
+  const double area_now = std::pow(w.MarkerRadius(hide_to + 1, 0, 2) /
+                                       w.MarkerRadius(hide_from - 1, 0, 2),
+                                   2);
+  ASSERT_LT(area_now, 0.8);  // the ankle lost over 20 % of its area
+  const Frames out = RunTracker(frames, [&](int f, cv::Mat* img) {
+    std::set<std::pair<int, int>> hidden;
+    if (f >= hide_from && f <= hide_to) hidden.insert({0, 2});
+    DrawWalker(w, f, img, hidden);
+  });
+  for (int f = hide_from; f <= hide_to; ++f) {
+    EXPECT_EQ(out[f][0][2].status, MarkerStatus::kPredicted) << "frame " << f;
+  }
+  for (int f = 0; f < frames; ++f) {
+    for (int leg = 0; leg < 2; ++leg) {
+      for (int j = 0; j < 3; ++j) {
+        if (leg == 0 && j == 2 && f >= hide_from && f <= hide_to) continue;
+        const TrackedMarker& m = out[f][leg][j];
+        ASSERT_EQ(m.status, MarkerStatus::kDetected)
+            << "frame " << f << " leg " << leg << " joint " << j;
+        EXPECT_LT((m.pixel - w.Joint(f, leg, j)).norm(), kDrawnTolPx);
+      }
+    }
+  }
 }
 
 void ExpectStickerNeverTaken(const ToyWalker& w) {

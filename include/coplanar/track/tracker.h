@@ -79,13 +79,23 @@ struct TrackerOptions {
   // never seen) is usually coming out from behind what hid it, and its
   // first frames back are often still partly covered. Such a blob is also
   // refused when its cover score exceeds this: the sum of its area lost
-  // against the marker's running area (/ 0.07), its circularity lost
-  // against the marker's running circularity (/ 0.06) and its outline
+  // against the area the marker should have now (/ 0.07), its circularity
+  // lost against the marker's running circularity (/ 0.06) and its outline
   // deficit (Detection::edge_deficit_px) above 0.14 px (/ 0.14 px), each
-  // term 1 at the 1 % tail of whole markers. Measured over 16 synth H.264
-  // clips: whole markers score up to 2.24 (99.5th percentile; 3.9 at
-  // most), markers 5-15 % covered that pass the other gates 2.5-8.5.
-  // A whole marker refused waits one more frame. 0 disables.
+  // term 1 at the 1 % tail of whole markers. The area it should have now
+  // follows depth: its running area from before the gap, taken along with
+  // the size change of the markers seen meanwhile and the lag of running
+  // areas, raised to the power (its horizontal image displacement since
+  // it was last seen / the leg's over the same frames, 0 .. 2.5): depth
+  // changes along the walking direction, as image x does, and a foot in
+  // swing recedes about twice as fast as the hip (its area down 20-25 %
+  // over a 2-frame gap at 45 deg, the hip's 13 %). Measured over 21 synth
+  // H.264 clips (the 4 of track_video_test, 11 planar and 6 recorded gaits
+  // at -20..180 deg, noise 2-3): blobs of visible markers back after a gap
+  // that pass the other gates score median 0.53, 95th percentile 2.25,
+  // 3.9 at most (against the stale running area: 0.84, 5.5, 6.7, and a
+  // marker refused stays refused); markers >= 5 % covered 2.6-6.9. A
+  // whole marker refused waits one more frame. 0 disables.
   double returning_cover_score = 2.25;
   // A blob larger than this x the marker's running area has merged with
   // something: not a measurement.
