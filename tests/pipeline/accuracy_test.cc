@@ -88,22 +88,13 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
 //   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.73 % / 2.94°
 //   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.40 % / 2.39°
 //   45°: 95.0 / 4.57 % / 3.06° | 98.3 / 3.73 % / 2.37°
-// (45° before the returning marker's size followed its depth: left 78.3 /
-// 6.12 % / 2.63°, its ankle, back after gaps in frames 24 and 54-55,
-// refused as partly covered while visible in 25-31, 34-35, 56-59, against
-// a running size from before the gap: a foot in swing recedes about twice
-// as fast as the hip; before the depth-aware re-acquisition: 88.3 / 5.47 % /
-// 4.45° | 66.7 / 6.99 % / 10.6°, the left knee lost in frames 33-59 while
-// visible and the right leg's markers in 5-10; an earlier build 90.0 /
-// 8.50 % / 15.3° for the left leg)
-// (waist at the hip joint centre, before: 5.8/7.6 | 6.6/6.0, 6.2/5.9 |
-// 7.5/8.6, 8.1/7.3 | 8.2/11.0). At 45° the right leg is now solver-bound
-// (the exact 2D truth gives the same 4.57 % / 3.06°), and so is the left
-// leg now (3.77 % / 2.40° on the exact 2D truth; every visible sample of
-// its markers is detected). No identity switches, swapped legs or
-// mislabelled joints: every detected sample is within 0.3 px of its own
-// truth. Both legs meet the targets nowhere yet: disabled; the legs that
-// do are asserted below, the others' achieved numbers after that.
+// At 45° both legs equal the solver on the exact 2D truth (4.57 % / 3.06°,
+// 3.77 % / 2.40°): what is missed is the coplanar model's, not tracking's.
+// (Before this session's tracker work the 45° left leg was 66.7 / 6.99 % /
+// 10.6°: visible markers lost after gaps; with the waist at the hip joint
+// centre 5.8-8.2 % and 5.9-11.0° everywhere.) Both legs meet the targets
+// in no direction yet: disabled; the legs that do are asserted below, the
+// others' achieved numbers after that.
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
