@@ -9,7 +9,9 @@
 namespace coplanar {
 
 struct VideoReaderOptions {
-  int threads = 0;             // decoder threads; 0 = FFmpeg's automatic choice
+  // Decoder threads; 0 = automatic: FFmpeg's choice (cores + 1), or one per
+  // core when prefetching (the prefetch thread takes the extra one's place).
+  int threads = 0;
   bool apply_rotation = true;  // honour the display-matrix (rotation) metadata
   // Frames a background thread decodes ahead of Read() (bounded memory:
   // this many YUV frames); the caller's BGR conversion then overlaps
