@@ -1,5 +1,6 @@
 #include "coplanar/solve/geometry.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -342,6 +343,23 @@ int MinFramesForFiniteSolutions(int num_links, PlaneConstraint constraint,
 int MinFramesForUniqueSolution(int num_links, PlaneConstraint constraint,
                                bool per_frame_plane) {
   return MinFrames(num_links, constraint, per_frame_plane, true);
+}
+
+FittedPlane FitPlane(const std::vector<Eigen::Vector3d>& points) {
+  FittedPlane plane;
+  if (points.size() < 3) return plane;
+  for (const Eigen::Vector3d& p : points) plane.centroid += p;
+  plane.centroid /= static_cast<double>(points.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    scatter += (p - plane.centroid) * (p - plane.centroid).transpose();
+  }
+  // Eigenvalues ascending: the first eigenvector spans the least spread.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  plane.normal = eig.eigenvectors().col(0);
+  plane.rms_distance = std::sqrt(std::max(0.0, eig.eigenvalues()[0]) /
+                                 static_cast<double>(points.size()));
+  return plane;
 }
 
 }  // namespace coplanar

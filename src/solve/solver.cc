@@ -1,7 +1,5 @@
 #include "coplanar/solve/solver.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -1336,15 +1334,7 @@ std::vector<Eigen::Vector3d> PointPlaneNormals(const LegSolution& leg) {
       out.push_back(own);
       continue;
     }
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& p : points) mean += p;
-    mean /= static_cast<double>(points.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& p : points) {
-      cov += (p - mean) * (p - mean).transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    Eigen::Vector3d n = eig.eigenvectors().col(0);
+    Eigen::Vector3d n = FitPlane(points).normal;
     if (n.dot(own) < 0.0) n = -n;
     out.push_back(n);
   }

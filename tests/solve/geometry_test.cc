@@ -217,5 +217,25 @@ TEST(Geometry, MirrorAndAngle) {
   EXPECT_NEAR(q.ny, 0.5, 1e-12);
 }
 
+TEST(Geometry, FitPlaneFindsTheNormalAndTheSpread) {
+  // A grid on the plane through c with normal n, every point pushed
+  // +/- 0.01 along n alternately: RMS distance 0.01.
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  const Eigen::Vector3d c(0.2, 1.0, 4.0);
+  const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 6; ++i) {
+    for (int k = 0; k < 6; ++k) {
+      const double off = (i + k) % 2 ? 0.01 : -0.01;
+      points.push_back(c + (i - 2.5) * u + (k - 2.5) * v + off * n);
+    }
+  }
+  const FittedPlane plane = FitPlane(points);
+  EXPECT_NEAR(std::abs(plane.normal.dot(n)), 1.0, 1e-12);
+  EXPECT_NEAR((plane.centroid - c).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(plane.rms_distance, 0.01, 1e-12);
+  EXPECT_FALSE(FitPlane({c, c + u}).normal.allFinite());  // too few points
+}
+
 }  // namespace
 }  // namespace coplanar

@@ -138,18 +138,11 @@ inline std::vector<WindowCheck> CheckWindows(const ScenarioOutcome& o) {
     c.last = w.last_frame_number;
     c.sd_deg = w.normal_sd_deg;
     if (points.size() >= 3) {
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& p : points) mean += p;
-      mean /= points.size();
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      const Eigen::Vector3d n = es.eigenvectors().col(0);
+      const FittedPlane truth_plane = FitPlane(points);
       c.error_deg =
-          std::acos(std::min(1.0, std::abs(n.dot(w.normal)))) * 180.0 / M_PI;
-      c.truth_planarity_mm =
-          1000.0 *
-          std::sqrt(std::max(0.0, es.eigenvalues()[0]) / points.size());
+          std::acos(std::min(1.0, std::abs(truth_plane.normal.dot(w.normal)))) *
+          180.0 / M_PI;
+      c.truth_planarity_mm = 1000.0 * truth_plane.rms_distance;
     }
     checks.push_back(c);
   }
@@ -317,11 +310,9 @@ inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
     std::vector<Eigen::Vector3d> pts;
     for (int f = 0; f < o.tracks.num_frames(); ++f)
       for (int j = 0; j < 3; ++j) pts.push_back(tru[j]->camera[f]);
-    for (const auto& p : pts) plane_c += p / pts.size();
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& p : pts) cov += (p - plane_c) * (p - plane_c).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    plane_n = es.eigenvectors().col(0);
+    const FittedPlane truth_plane = FitPlane(pts);
+    plane_c = truth_plane.centroid;
+    plane_n = truth_plane.normal;
   }
   for (int f : frames) {
     if (dump) {

@@ -6,6 +6,7 @@
 // fixed per window (D = 1 / |n_u|), so a plane has two unknowns, and every
 // point on it is determined by its ray: X = r / (n_u . r) (eqs. 8/9).
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -160,5 +161,15 @@ int MinFramesForFiniteSolutions(int num_links, PlaneConstraint constraint,
                                 bool per_frame_plane = false);
 int MinFramesForUniqueSolution(int num_links, PlaneConstraint constraint,
                                bool per_frame_plane = false);
+
+// The least-squares plane through 3D points: their centroid, the unit
+// normal of least spread (sign arbitrary) and the RMS distance of the
+// points from the plane (their units). Fewer than 3 points: normal NaN.
+struct FittedPlane {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::Constant(NAN);
+  double rms_distance = NAN;
+};
+FittedPlane FitPlane(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace coplanar
