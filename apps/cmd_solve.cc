@@ -71,6 +71,10 @@ int RunSolve(int argc, char** argv) {
                  "do not place a hidden waist by the other leg's waist");
   parser.AddOption("pelvis-sd", &options.pelvis_sd_thigh,
                    "sd of the pelvis prior, thigh lengths");
+  parser.AddOption("pelvis-axis-weight", &options.pelvis_axis_weight,
+                   "line of the pelvis prior: weight of the first leg's "
+                   "normal against the other leg's own, 0..1 (0.5 = "
+                   "bisector)");
   bool no_joint_offsets = false;
   parser.AddFlag("no-joint-offsets", &no_joint_offsets,
                  "keep every marker of a leg in one plane (no offsets along "

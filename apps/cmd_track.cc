@@ -36,6 +36,13 @@ int RunTrack(int argc, char** argv) {
               "blob circularity gate, 0..1");
   p.AddOption("max-asymmetry", &o.detect.max_asymmetry,
               "blob lopsidedness gate (partly hidden markers); <= 0 = off");
+  p.AddOption("max-edge-deficit", &o.detect.max_edge_deficit_px,
+              "blob outline gate (a chord cut off by a body part), px; "
+              "<= 0 = off");
+  p.AddOption("returning-cover-score", &o.track.returning_cover_score,
+              "how whole a marker back after a gap must look (area, "
+              "roundness, outline in units of whole markers' 1 % tail); "
+              "0 = off");
   p.AddOption("centroid", &weighting, "centroid weighting: intensity | mask");
   p.AddFlag("full-frame", &full_frame,
             "search the whole frame every frame (no windows around the "
