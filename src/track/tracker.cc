@@ -10,6 +10,13 @@
 namespace coplanar {
 namespace {
 
+// Re-acquiring a lost joint: the chain (the blob or one of the leg's
+// measured joints) must have moved this fraction of the chain length since
+// the blob appeared, and the blob itself at least kReacquireMotionMin
+// (acquisition asks 2 % of every marker of a chain too).
+constexpr double kReacquireMotion = 0.05;
+constexpr double kReacquireMotionMin = 0.02;
+
 using Vec2 = Eigen::Vector2d;
 
 [[noreturn]] void BadOption(const std::string& field, double value,
@@ -307,6 +314,8 @@ struct MarkerTracker::Impl {
   void AcceptMeasurements(Leg& leg, const std::vector<Detection>& all);
   void Rebind(int leg_index, const std::vector<Detection>& all);
   bool RigidHistory(int leg_index, const Blob& blob, int j) const;
+  double LegMotionSince(int leg_index, int f, const std::vector<bool>& measured,
+                        const std::vector<Detection>& all) const;
   // A borrowed link follows the other leg's, scaled by the ratio of a link
   // both legs have measured (the legs are equally long).
   void UpdateBorrowed(int leg_index) {
@@ -546,6 +555,26 @@ void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
   }
 }
 
+// Largest image displacement, from frame f to now, of the leg's joints
+// measured in both.
+double MarkerTracker::Impl::LegMotionSince(
+    int leg_index, int f, const std::vector<bool>& measured,
+    const std::vector<Detection>& all) const {
+  const TrackerFrame* tf = const_cast<Impl*>(this)->RecentFrame(f);
+  if (!tf || f >= frame) return 0;
+  const Leg& leg = legs[leg_index];
+  double most = 0;
+  for (size_t k = 0; k < leg.slots.size(); ++k) {
+    const TrackedMarker& then = tf->legs[leg_index][k];
+    if (!measured[k] || leg.slots[k].det < 0 ||
+        then.status != MarkerStatus::kDetected) {
+      continue;
+    }
+    most = std::max(most, (all[leg.slots[k].det].pixel - then.pixel).norm());
+  }
+  return most;
+}
+
 // Whether the earlier measurements of `blob` kept the lengths of joint j's
 // links to the neighbours detected in those frames (a rigid leg), over at
 // least two frames besides the current one.
@@ -748,11 +777,21 @@ void MarkerTracker::Impl::Rebind(int leg_index,
         // its link lengths to its neighbours now and in the frames before.
         // It must have appeared after the joint was last seen and move
         // (static look-alikes in the scene do not; a marker that stands
-        // still for a while is taken once it moves, with backfill).
+        // still for a while is taken once it moves, with backfill). As at
+        // acquisition, the motion is the chain's: the blob itself must have
+        // moved kReacquireMotionMin of the chain length since it appeared
+        // (a knee in stance moves slowly), and it or one of the leg's
+        // joints measured now and then kReacquireMotion.
         if (blob.hits < options.confirm_frames) continue;
         if (blob.birth_frame < s.last_seen) continue;
         const double chain = ChainLength(leg);
-        if (chain > 0 && blob.moved < 0.05 * chain) continue;
+        if (chain > 0 &&
+            (blob.moved < kReacquireMotionMin * chain ||
+             std::max(blob.moved, LegMotionSince(leg_index, blob.birth_frame,
+                                                 measured, all)) <
+                 kReacquireMotion * chain)) {
+          continue;
+        }
         const double mean_area = MeanArea(leg);
         if (!(s.area > 0) && mean_area > 0 &&
             (d.area_px > 2 * mean_area || d.area_px < 0.5 * mean_area)) {

@@ -67,19 +67,17 @@ TEST_P(PlanarDirection, MeetsThePlanarTargets) {
   ExpectQuality(r, kPlanarPmpjpePct, kPlanarKneeRmseDeg, kPlanarCoveragePct);
 }
 
-INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection, ::testing::Values(20));
-// At 45° the far (left) leg falls short of the coverage only (60 frames):
-// 91.7 % of frames (P-MPJPE 0.11 % of the thigh, knee RMSE 0.27° are fine;
-// the right leg: 100 %, 0.06 %, 0.08°). Before the returning marker's size
-// followed its depth (TrackerOptions::returning_cover_score) 76.7 % (0.10
-// % / 0.15°): the visible ankle was refused as partly covered in 48-56
-// after its gap in 46-47 (it is now detected in every visible frame; an
-// earlier build, before the cover score, gave 93.3 %). The frames still
-// missing are at the end of the clip: the knee, hidden in 44-55, is
-// visible again in 56-59, too few frames to confirm (re-acquire) it
-// before the clip ends. Disabled until it is met.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, PlanarDirection,
-                         ::testing::Values(45));
+// At 45° the far (left) leg: 95.0 % of the 60 frames (P-MPJPE 0.22 % of
+// the thigh, knee RMSE 0.84°; the right leg: 100 %, 0.06 %, 0.08°). The
+// frames missing are 11, 46-47 (two joints hidden) and none at the end:
+// the knee, hidden in 44-55, is visible again in 56-59 but moves slowly
+// then (5.4 px, under 5 % of the chain, by frame 59); it is re-acquired at
+// 59 with backfill since the chain's motion, not the blob's alone, counts
+// (the blob >= 2 %, it or a measured joint of the leg >= 5 %). Before: 91.7
+// %; before the returning marker's size followed its depth
+// (TrackerOptions::returning_cover_score) 76.7 %.
+INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection,
+                         ::testing::Values(20, 45));
 
 // Real recorded walking (btk_Gait.trc) at 20° to the image plane, and in
 // the other directions; synth's waist marker on the lateral hip (virtual

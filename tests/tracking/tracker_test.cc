@@ -203,6 +203,35 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
   }
 }
 
+// A joint lost while hidden comes back in a slow phase (the knee of a leg
+// in stance moves ~2 px a frame here, the waist 5) shortly before the clip
+// ends: its blob moves less than 5 % of the chain in the frames left, but
+// the leg moves meanwhile. It must be found again (with backfill), as the
+// far knee of the planar gait at 45 deg (tests/pipeline/accuracy_test.cc).
+TEST(Tracker, LostJointBackInASlowPhaseIsFoundBeforeTheClipEnds) {
+  const ToyWalker w;
+  TrackerOptions options;
+  options.max_predicted_frames = 4;
+  const int frames = 18, hide_from = 7, hide_to = 13;  // inclusive
+  const double chain = 2 * w.link;
+  ASSERT_LT((w.Joint(frames - 1, 0, 1) - w.Joint(hide_to + 1, 0, 1)).norm(),
+            0.05 * chain);
+  const Frames out = RunTracker(
+      frames,
+      [&](int f, cv::Mat* img) {
+        std::set<std::pair<int, int>> hidden;
+        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
+        DrawWalker(w, f, img, hidden);
+      },
+      options);
+  EXPECT_EQ(out[hide_to][0][1].status, MarkerStatus::kLost);
+  for (int f = hide_to + 1; f < frames; ++f) {
+    const TrackedMarker& knee = out[f][0][1];
+    ASSERT_EQ(knee.status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+  }
+}
+
 // A marker back after a gap is often still partly covered (coming out from
 // behind the other leg): its blob must then look whole (size, roundness and
 // outline: TrackerOptions::returning_cover_score). Here the knee, hidden for
