@@ -108,12 +108,17 @@ void DrawWalker(const ToyWalker& w, int f, cv::Mat* img,
   }
 }
 
-TEST(Tracker, FollowsBothLegsFromTheFirstFrame) {
-  const ToyWalker w;
-  const Frames out = RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
-  for (int f = 0; f < 60; ++f) {
+// Every marker of every frame is detected within kDrawnTolPx of the
+// walker's joint, except `skip_leg`/`skip_joint` in frames [from, to].
+void ExpectAllDetectedExcept(const Frames& out, const ToyWalker& w,
+                             int skip_leg = -1, int skip_joint = -1,
+                             int from = 0, int to = -1) {
+  for (int f = 0; f < static_cast<int>(out.size()); ++f) {
     for (int leg = 0; leg < 2; ++leg) {
       for (int j = 0; j < 3; ++j) {
+        if (leg == skip_leg && j == skip_joint && f >= from && f <= to) {
+          continue;
+        }
         const TrackedMarker& m = out[f][leg][j];
         ASSERT_EQ(m.status, MarkerStatus::kDetected)
             << "frame " << f << " leg " << leg << " joint " << j;
@@ -121,6 +126,13 @@ TEST(Tracker, FollowsBothLegsFromTheFirstFrame) {
       }
     }
   }
+}
+
+TEST(Tracker, FollowsBothLegsFromTheFirstFrame) {
+  const ToyWalker w;
+  const Frames out = RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
+  ASSERT_EQ(out.size(), 60u);
+  ExpectAllDetectedExcept(out, w);
 }
 
 TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
@@ -190,17 +202,8 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
     ASSERT_EQ(knee.status, MarkerStatus::kDetected) << "frame " << f;
     EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
   }
-  for (int f = 0; f < frames; ++f) {
-    for (int leg = 0; leg < 2; ++leg) {
-      for (int j = 0; j < 3; ++j) {
-        const TrackedMarker& m = out[f][leg][j];
-        if (leg == 0 && j == 1 && f >= hide_from && f <= hide_to) continue;
-        ASSERT_EQ(m.status, MarkerStatus::kDetected)
-            << "frame " << f << " leg " << leg << " joint " << j;
-        EXPECT_LT((m.pixel - w.Joint(f, leg, j)).norm(), kDrawnTolPx);
-      }
-    }
-  }
+  ASSERT_EQ(static_cast<int>(out.size()), frames);
+  ExpectAllDetectedExcept(out, w, 0, 1, hide_from, hide_to);
 }
 
 // A joint lost while hidden comes back in a slow phase (the knee of a leg
@@ -289,17 +292,8 @@ TEST(Tracker, RecedingMarkerBackAfterAGapSmallerIsDetected) {
   for (int f = hide_from; f <= hide_to; ++f) {
     EXPECT_EQ(out[f][0][2].status, MarkerStatus::kPredicted) << "frame " << f;
   }
-  for (int f = 0; f < frames; ++f) {
-    for (int leg = 0; leg < 2; ++leg) {
-      for (int j = 0; j < 3; ++j) {
-        if (leg == 0 && j == 2 && f >= hide_from && f <= hide_to) continue;
-        const TrackedMarker& m = out[f][leg][j];
-        ASSERT_EQ(m.status, MarkerStatus::kDetected)
-            << "frame " << f << " leg " << leg << " joint " << j;
-        EXPECT_LT((m.pixel - w.Joint(f, leg, j)).norm(), kDrawnTolPx);
-      }
-    }
-  }
+  ASSERT_EQ(static_cast<int>(out.size()), frames);
+  ExpectAllDetectedExcept(out, w, 0, 2, hide_from, hide_to);
 }
 
 void ExpectStickerNeverTaken(const ToyWalker& w) {
