@@ -108,6 +108,16 @@ void DrawWalker(const ToyWalker& w, int f, cv::Mat* img,
   }
 }
 
+// Draws the walker with joint (leg, joint) hidden in frames [from, to].
+std::function<void(int, cv::Mat*)> DrawHiding(const ToyWalker& w, int leg,
+                                              int joint, int from, int to) {
+  return [&w, leg, joint, from, to](int f, cv::Mat* img) {
+    std::set<std::pair<int, int>> hidden;
+    if (f >= from && f <= to) hidden.insert({leg, joint});
+    DrawWalker(w, f, img, hidden);
+  };
+}
+
 // Every marker of every frame is detected within kDrawnTolPx of the
 // walker's joint, except `skip_leg`/`skip_joint` in frames [from, to].
 void ExpectAllDetectedExcept(const Frames& out, const ToyWalker& w,
@@ -142,12 +152,7 @@ TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
   const int hide_from = 20, hide_to = 35;  // inclusive
   const Frames out = RunTracker(
       60,
-      [&](int f, cv::Mat* img) {
-        std::set<std::pair<int, int>> hidden;
-        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
-        DrawWalker(w, f, img, hidden);
-      },
-      options);
+      DrawHiding(w, 0, 1, hide_from, hide_to), options);
   for (int f = hide_from; f <= hide_to; ++f) {
     const TrackedMarker& knee = out[f][0][1];
     if (f < hide_from + 5) {
@@ -187,12 +192,7 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
   const int frames = 55, hide_from = 15, hide_to = 36;  // inclusive
   const Frames out = RunTracker(
       frames,
-      [&](int f, cv::Mat* img) {
-        std::set<std::pair<int, int>> hidden;
-        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
-        DrawWalker(w, f, img, hidden);
-      },
-      options);
+      DrawHiding(w, 0, 1, hide_from, hide_to), options);
   for (int f = hide_from + 5; f <= hide_to; ++f) {
     EXPECT_EQ(out[f][0][1].status, MarkerStatus::kLost) << "frame " << f;
   }
@@ -221,12 +221,7 @@ TEST(Tracker, LostJointBackInASlowPhaseIsFoundBeforeTheClipEnds) {
             0.05 * chain);
   const Frames out = RunTracker(
       frames,
-      [&](int f, cv::Mat* img) {
-        std::set<std::pair<int, int>> hidden;
-        if (f >= hide_from && f <= hide_to) hidden.insert({0, 1});
-        DrawWalker(w, f, img, hidden);
-      },
-      options);
+      DrawHiding(w, 0, 1, hide_from, hide_to), options);
   EXPECT_EQ(out[hide_to][0][1].status, MarkerStatus::kLost);
   for (int f = hide_to + 1; f < frames; ++f) {
     const TrackedMarker& knee = out[f][0][1];
@@ -284,11 +279,8 @@ TEST(Tracker, RecedingMarkerBackAfterAGapSmallerIsDetected) {
                                        w.MarkerRadius(hide_from - 1, 0, 2),
                                    2);
   ASSERT_LT(area_now, 0.8);  // the ankle lost over 20 % of its area
-  const Frames out = RunTracker(frames, [&](int f, cv::Mat* img) {
-    std::set<std::pair<int, int>> hidden;
-    if (f >= hide_from && f <= hide_to) hidden.insert({0, 2});
-    DrawWalker(w, f, img, hidden);
-  });
+  const Frames out =
+      RunTracker(frames, DrawHiding(w, 0, 2, hide_from, hide_to));
   for (int f = hide_from; f <= hide_to; ++f) {
     EXPECT_EQ(out[f][0][2].status, MarkerStatus::kPredicted) << "frame " << f;
   }
