@@ -150,13 +150,21 @@ struct ChainWindow {
 };
 
 // A middle joint solved from the lengths keeps a prior this many times
-// looser than an interpolated angle's.
+// looser than an interpolated angle's when the chain's first joint is
+// detected (the lengths then give the angles up to the pixel noise) ...
 constexpr double kSolvePriorFactor = 5.0;
 // Windows of at least twice this many frames report how much their normal
 // changes between their halves.
 constexpr int kMinHalfFrames = 8;
-// ... and this many times when the first joint is only placed by a target.
-constexpr double kSolvePlacedFactor = 2.5;
+// ... and an interpolated angle's own sd when the first joint is only
+// placed by a target: the lengths' solution is then as uncertain as the
+// target (its sd is the target's prior in the fit; a nearly straight
+// chain magnifies it many times), and the interpolated angle is an
+// independent estimate with an interpolated angle's error, so the fit
+// combines the two by their expected errors. (2.5 before, with linear
+// targets: far knee RMSE non-planar 2.04 / 2.10 / 3.40 deg, recorded
+// 3.22 / 3.63 / 2.97 deg; now 1.73 / 1.79 / 3.41, 2.44 / 2.96 / 2.94.)
+constexpr double kSolvePlacedFactor = 1.0;
 
 double WrapPi(double a) { return a - 2.0 * M_PI * std::round(a / (2.0 * M_PI)); }
 
@@ -842,25 +850,32 @@ class ChainSolver {
   // Targets of the interpolated angles of `rows` from the model's angles
   // in the frames where data or the lengths give them: cubic through two
   // frames each side where there are, else linear. Sets the model's angle
-  // to its target; false when nothing is interpolated.
+  // to its target. The targets of angles solved from the lengths likewise,
+  // from the data's frames only (the model's angle is kept); BuildModel
+  // gave them linear ones. False when nothing is interpolated.
   bool RefreshFillTargets(const std::vector<int>& rows, ChainModel* model,
                           ChainPriors* priors) const {
     const int F = static_cast<int>(rows.size());
     bool any = false;
     std::vector<double> t, a;  // sample rows and unwrapped angles
+    for (int pass = 0; pass < 2; ++pass)
     for (int i = 0; i < K_; ++i) {
+      // Pass 0: interpolated angles, from the data and the lengths'
+      // solutions. Pass 1: the targets of angles solved from the lengths,
+      // from the data only.
+      const LinkSource fill = pass == 0 ? LinkSource::kFill : LinkSource::kSolve;
       t.clear();
       a.clear();
       for (int f = 0; f < F; ++f) {
         const LinkSource src = Source(rows[f], i);
-        if (src != LinkSource::kData && src != LinkSource::kSolve) continue;
+        if (src != LinkSource::kData && (pass == 1 || src != LinkSource::kSolve)) continue;
         double angle = model->angles[static_cast<size_t>(f) * K_ + i];
         if (!a.empty()) angle = a.back() + WrapPi(angle - a.back());
         t.push_back(rows[f]);
         a.push_back(angle);
       }
       for (int f = 0; f < F; ++f) {
-        if (Source(rows[f], i) != LinkSource::kFill) continue;
+        if (Source(rows[f], i) != fill) continue;
         const double r = rows[f];
         const int n = static_cast<int>(
             std::upper_bound(t.begin(), t.end(), r) - t.begin());
@@ -885,7 +900,7 @@ class ChainSolver {
           value = a[p] + u * (a[n] - a[p]);
         }
         priors->angle_target[static_cast<size_t>(f) * K_ + i] = value;
-        model->angles[static_cast<size_t>(f) * K_ + i] = value;
+        if (pass == 0) model->angles[static_cast<size_t>(f) * K_ + i] = value;
         any = true;
       }
     }

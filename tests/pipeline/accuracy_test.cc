@@ -83,19 +83,21 @@ INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection,
 // the other directions; synth's waist marker on the lateral hip (virtual
 // trochanter, MocapOptions::waist_at_trochanter). Measured (60 frames, seed
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
-//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.73 % / 2.94°
-//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.40 % / 2.39°
-//   45°: 95.0 / 4.57 % / 3.06° | 98.3 / 3.73 % / 2.37°
+//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.64 % / 2.22°
+//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.31 % / 2.37°
+//   45°: 95.0 / 4.57 % / 3.06° | 98.3 / 3.56 % / 2.37°
 // At 45° both legs equal the solver on the exact 2D truth (4.57 % / 3.06°,
 // 3.77 % / 2.40°): what is missed is the coplanar model's, not tracking's.
 // (Before this session's tracker work the 45° left leg was 66.7 / 6.99 % /
 // 10.6°: visible markers lost after gaps; with the waist at the hip joint
 // centre 5.8-8.2 % and 5.9-11.0° everywhere.) Both legs meet the targets
-// in no direction yet: disabled; the legs that do are asserted below, the
+// at 0° (since a hidden knee next to a prior-placed waist weighs its
+// interpolated angle as much as the lengths' solution); 20° and 45° are
+// disabled until met: the legs that meet them are asserted below, the
 // others' achieved numbers after that.
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
-TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
+TEST_P(RecordedDirection, MeetsTheRealMotionTargets) {
   const int direction = GetParam();
   const EvalResult r =
       RunAndEvaluate("mocap-" + std::to_string(direction),
@@ -103,17 +105,17 @@ TEST_P(RecordedDirection, DISABLED_MeetsTheRealMotionTargets) {
   ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Directions, RecordedDirection,
-                         ::testing::Values(0, 20, 45));
+INSTANTIATE_TEST_SUITE_P(Directions, RecordedDirection, ::testing::Values(0));
+INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, RecordedDirection,
+                         ::testing::Values(20, 45));
 
 // The legs of the recorded walk that meet both targets.
 TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{0, "right"},    // 4.43 % / 1.93°
-              {20, "left"},    // 3.40 % / 2.39°
-              {45, "left"}};   // 3.73 % / 2.37°
+  } met[] = {{20, "left"},    // 3.31 % / 2.37° (0°: both legs, above)
+              {45, "left"}};   // 3.56 % / 2.37°
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -153,9 +155,12 @@ INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarDirection,
 // SolveOptions::pelvis_axis_weight), meets it at 20° only (60 frames, seed
 // 1; left leg coverage / P-MPJPE % thigh / knee RMSE; along the far leg's
 // own normal before):
-//   0°: 100 / 3.28 % / 3.04° (3.32 % / 3.10°)
-//   20°: 100 / 3.89 % / 2.46° (4.08 % / 2.81°)
+//   0°: 100 / 3.20 % / 2.74° (3.32 % / 3.10°)
+//   20°: 100 / 3.58 % / 2.11° (4.08 % / 2.81°)
 //   45°: 93.3 / 4.26 % / 3.48° (4.28 % / 4.06°)
+// (0°: 3.28 % / 3.04°, 20°: 3.89 % / 2.42° before the priors of a knee
+// solved from the lengths next to a placed waist took an interpolated
+// angle's sd and cubic targets, solver.cc kSolvePlacedFactor)
 // (the near leg: 2.48 % / 0.25°, 3.23 % / 0.79°, 4.91 % / 1.69°). 0° and
 // 45° disabled until met (--gtest_also_run_disabled_tests shows them);
 // their achieved numbers are asserted below.
@@ -182,9 +187,8 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
     const char* leg;
     double max_pmpjpe_pct, max_knee_deg, min_coverage_pct;
   } achieved[] = {
-      {false, 0, "left", 3.5, 3.3, 95},    // 3.28 % / 3.04°, 100 %
+      {false, 0, "left", 3.4, 3.0, 95},    // 3.20 % / 2.74°, 100 %
       {false, 45, "left", 4.5, 3.8, 90},   // 4.26 % / 3.48°, 93.3 %
-      {true, 0, "left", 3.9, 3.1, 95},     // 3.73 % / 2.94°, 98.3 %
       {true, 20, "right", 5.6, 3.6, 90},   // 5.38 % / 3.38°, 95 %
       {true, 45, "right", 4.8, 3.3, 92},   // 4.57 % / 3.06°, 95 %
   };

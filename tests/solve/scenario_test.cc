@@ -154,9 +154,9 @@ TEST(SolverScenario, NonPlanarGaitAccuracy) {
       {0, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
       {0, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
       {20, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
-      {20, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},  // 3.78 / 2.10
+      {20, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},  // 3.73 / 1.79
       {45, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg},
-      // Targets missed: 5.45 % / 3.40 deg achieved (one plane for the
+      // Targets missed: 5.33 % / 3.41 deg achieved (one plane for the
       // whole clip cannot do better than 3.5 %: the printed floor).
       {45, "left", 5.7, 3.6},
   };
