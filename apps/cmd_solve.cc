@@ -79,6 +79,13 @@ int RunSolve(int argc, char** argv) {
   parser.AddFlag("no-joint-offsets", &no_joint_offsets,
                  "keep every marker of a leg in one plane (no offsets along "
                  "the normal)");
+  parser.AddOption("max-joint-offset", &options.max_joint_offset,
+                   "largest joint offset kept, first-link lengths (larger "
+                   "ones trade with the plane's tilt)");
+  bool model_points = false;
+  parser.AddFlag("model-points", &model_points,
+                 "report detected markers at the rigid model's points "
+                 "instead of where their rays meet the plane");
   parser.AddOption("fps", &fps, "frame rate when TRACKS.csv has no time_s");
   parser.AddFlag("quiet", &quiet, "no progress or warnings on stderr");
   if (!parser.Parse(argc, argv)) return kExitOk;
@@ -97,6 +104,7 @@ int RunSolve(int argc, char** argv) {
   options.genetic.gene_max = gene_range;
   options.pelvis_prior = !no_pelvis_prior;
   options.joint_offsets = !no_joint_offsets;
+  options.measured_on_rays = !model_points;
   options.Check();
 
   // Read and check everything before the output folder is touched.

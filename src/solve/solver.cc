@@ -499,6 +499,13 @@ class ChainSolver {
     if (!(chi2_drop > K_ * std::log(std::max(r0.num_residuals, 2)))) {
       return false;
     }
+    // Beyond the markers' anatomical range the offsets are trading with the
+    // plane's tilt (offsets growing along the leg tilt it), not measuring.
+    const double max_offset =
+        options_.max_joint_offset * std::abs(c.model.lengths[0]);
+    for (double o : c.model.offsets) {
+      if (!(std::abs(o) <= max_offset)) return false;
+    }
     *chosen = std::move(c);
     return true;
   }
@@ -623,6 +630,38 @@ class ChainSolver {
       const double t = static_cast<double>(r - p) / (n - p);
       *angle = ap + t * WrapPi(an - ap);
     }
+    return true;
+  }
+
+  // Link i's angle at row r beyond the end of its data rows (the clip's or
+  // the run's), extrapolated linearly from the two nearest data rows when
+  // they are at most 2 frames apart and r at most max_fill_frames beyond.
+  // For angles the lengths also give (LinkSource::kSolve): next to a placed
+  // waist their solution is all but undetermined in a nearly straight leg,
+  // and nothing else constrains it there.
+  bool ExtrapolateAngle(int r, int i, const Plane& plane, const PlaneFrame& pf,
+                        double s, double* angle) const {
+    const std::vector<int>& d = data_rows_[i];
+    if (d.size() < 2) return false;
+    int nearer, next;
+    if (r > d.back()) {
+      nearer = d[d.size() - 1], next = d[d.size() - 2];
+    } else if (r < d.front()) {
+      nearer = d[0], next = d[1];
+    } else {
+      return false;
+    }
+    if (std::abs(nearer - next) > 2 ||
+        std::abs(r - nearer) > options_.max_fill_frames) {
+      return false;
+    }
+    double a_near = 0.0, a_next = 0.0;
+    if (!DataAngle(nearer, i, plane, pf, s, &a_near) ||
+        !DataAngle(next, i, plane, pf, s, &a_next)) {
+      return false;
+    }
+    *angle = a_near + static_cast<double>(r - nearer) / (nearer - next) *
+                          WrapPi(a_near - a_next);
     return true;
   }
 
@@ -793,6 +832,15 @@ class ChainSolver {
             }
           } else if (src == LinkSource::kFill) {
             return false;
+          } else if (ExtrapolateAngle(r, i, plane, pf, s, &t)) {
+            // Beyond the clip's (or the run's) end: the extrapolated angle,
+            // weighted as an interpolated one. (Its sd growing by half an
+            // sd per frame beyond measured worse: far knee non-planar 0 deg
+            // 2.50 against 2.36 deg.)
+            target[i] = t;
+            priors->angle_target_sd[static_cast<size_t>(f) * K_ + i] =
+                (Detected(r, 0) ? kSolvePriorFactor : kSolvePlacedFactor) *
+                priors->angle_sd_rad;
           }
         } else {
           return false;
@@ -880,7 +928,25 @@ class ChainSolver {
         const int n = static_cast<int>(
             std::upper_bound(t.begin(), t.end(), r) - t.begin());
         const int p = n - 1;
-        if (p < 0 || n >= static_cast<int>(t.size())) continue;
+        const int size = static_cast<int>(t.size());
+        if (p < 0 || n >= size) {
+          // Beyond the samples: a solved angle's extrapolated target (set
+          // by BuildModel) from the two nearest samples.
+          const size_t idx = static_cast<size_t>(f) * K_ + i;
+          if (pass == 0 || size < 2 ||
+              !std::isfinite(priors->angle_target[idx])) {
+            continue;
+          }
+          const int a0 = p < 0 ? 0 : size - 1, a1 = p < 0 ? 1 : size - 2;
+          if (std::abs(t[a0] - t[a1]) > 2 ||
+              std::abs(r - t[a0]) > options_.max_fill_frames) {
+            continue;
+          }
+          priors->angle_target[idx] =
+              a[a0] + (r - t[a0]) / (t[a0] - t[a1]) * (a[a0] - a[a1]);
+          any = true;
+          continue;
+        }
         if (t[n] - t[p] - 1 > options_.max_fill_frames) continue;
         // Samples: up to two each side.
         int lo = p, hi = n;
@@ -1139,20 +1205,23 @@ void ChainScales(std::vector<ChainWindow>* windows, int thigh) {
 }
 
 // 3D point (plane units, unscaled) of `joint` of the chain in `row` from
-// window `w`; source set accordingly; false when there is none. Fitted
-// rows give the model's point (measured only where the marker was
-// detected); other rows a detected marker's ray on the plane (measured) or
-// a predicted one's (model).
+// window `w`; source set accordingly; false when there is none. A detected
+// marker (or, outside the fitted rows, a predicted one) is where its ray
+// meets its joint's (offset) plane -- the paper's reconstruction, which
+// keeps what the marker measured, skin motion included; with
+// `measured_on_rays` false a fitted row's detected marker is the rigid
+// model's point instead. Hidden markers of fitted rows are the model's.
 bool ChainPoint(const ChainSolver& solver, const Camera& camera,
-                const ChainWindow& w, int row, int joint,
+                const ChainWindow& w, int row, int joint, bool measured_on_rays,
                 Eigen::Vector3d* point, PointSource* source) {
   const int f = solver.FittedIndex(w.first, w.last, row);
-  if (f >= 0) {
+  const bool detected = solver.Detected(row, joint);
+  const auto model_point = [&] {
     *point = w.chosen.model.Points(f)[joint];
-    *source = solver.Detected(row, joint) ? PointSource::kMeasured
-                                          : PointSource::kModel;
+    *source = detected ? PointSource::kMeasured : PointSource::kModel;
     return true;
-  }
+  };
+  if (f >= 0 && (!detected || !measured_on_rays)) return model_point();
   const MarkerTrack* m = solver.markers()[joint];
   const MarkerStatus status = m->status[row];
   if (status == MarkerStatus::kLost || !m->pixel[row].allFinite()) {
@@ -1161,7 +1230,9 @@ bool ChainPoint(const ChainSolver& solver, const Camera& camera,
   const Eigen::Vector3d ray =
       RayFromNormalised(camera.NormalisedFromPixel(m->pixel[row]));
   const Plane& plane = w.chosen.model.plane;
-  if (!IntersectRayPlane(plane, ray, point, 0.0)) return false;
+  if (!IntersectRayPlane(plane, ray, point, 0.0)) {
+    return f >= 0 ? model_point() : false;
+  }
   // On the joint's own (offset) plane.
   *point *= 1.0 + w.chosen.model.Offset(joint) / plane.Distance();
   *source = status == MarkerStatus::kDetected ? PointSource::kMeasured
@@ -1285,6 +1356,10 @@ void SolveOptions::Check() const {
   }
   if (!(pelvis_axis_weight >= 0.0 && pelvis_axis_weight <= 1.0)) {
     Bad("pelvis_axis_weight", pelvis_axis_weight, "must be in [0, 1]");
+  }
+  if (!(max_joint_offset > 0.0) || !std::isfinite(max_joint_offset)) {
+    Bad("max_joint_offset", max_joint_offset,
+        "must be > 0 (first-link lengths)");
   }
   if (!(pelvis_sd_thigh > 0.0) || !std::isfinite(pelvis_sd_thigh)) {
     Bad("pelvis_sd_thigh", pelvis_sd_thigh, "must be > 0 thigh lengths");
@@ -1509,7 +1584,9 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
           if (!placed_point.allFinite()) continue;
           Eigen::Vector3d p;
           PointSource src;
-          if (ChainPoint(solver, ctx.camera, w, r, sj, &p, &src) && p.z() > 0) {
+          if (ChainPoint(solver, ctx.camera, w, r, sj,
+                         ctx.options.measured_on_rays, &p, &src) &&
+              p.z() > 0) {
             ratios.push_back(placed_point.z() / (ctx.unit_factor * p.z()));
           }
         }
@@ -1578,7 +1655,9 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
           if (placed.count(name)) continue;
           Eigen::Vector3d p;
           PointSource src;
-          if (!ChainPoint(solver, ctx.camera, w, r, j, &p, &src)) continue;
+          if (!ChainPoint(solver, ctx.camera, w, r, j,
+                          ctx.options.measured_on_rays, &p, &src))
+            continue;
           JointTrajectory& t = out_leg.joints[name];
           t.camera[r] = p * s.scale;
           t.source[r] = src;

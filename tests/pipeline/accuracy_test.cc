@@ -83,18 +83,19 @@ INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection,
 // the other directions; synth's waist marker on the lateral hip (virtual
 // trochanter, MocapOptions::waist_at_trochanter). Measured (60 frames, seed
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
-//   0°: 100 / 4.43 % / 1.93° | 98.3 / 3.64 % / 2.22°
-//   20°: 95.0 / 5.38 % / 3.38° | 96.7 / 3.31 % / 2.37°
-//   45°: 95.0 / 4.57 % / 3.06° | 98.3 / 3.56 % / 2.37°
-// At 45° both legs equal the solver on the exact 2D truth (4.57 % / 3.06°,
-// 3.77 % / 2.40°): what is missed is the coplanar model's, not tracking's.
-// (Before this session's tracker work the 45° left leg was 66.7 / 6.99 % /
-// 10.6°: visible markers lost after gaps; with the waist at the hip joint
-// centre 5.8-8.2 % and 5.9-11.0° everywhere.) Both legs meet the targets
-// at 0° (since a hidden knee next to a prior-placed waist weighs its
-// interpolated angle as much as the lengths' solution); 20° and 45° are
-// disabled until met: the legs that meet them are asserted below, the
-// others' achieved numbers after that.
+//   0°: 100 / 3.77 % / 1.99° | 98.3 / 3.60 % / 2.40°
+//   20°: 95.0 / 4.12 % / 2.36° | 96.7 / 2.97 % / 2.26°
+//   45°: 95.0 / 5.55 % / 2.54° | 98.3 / 3.73 % / 2.36°
+// Before the solver bounded the joint offsets (SolveOptions::
+// max_joint_offset: the near leg's offsets of 0.4-0.95 thigh lengths were
+// trading with its plane's tilt) and put measured markers on their rays
+// (measured_on_rays): 0° 4.43 % / 1.93° | 3.64 % / 2.22°, 20° 5.38 % /
+// 3.38° | 3.31 % / 2.37°, 45° 4.57 % / 3.06° | 3.56 % / 2.37°. At 45° the
+// near leg's one plane per clip cannot meet the P-MPJPE target: the
+// truth's own best plane gives 5.61 % (solver scenario floor), and shorter
+// windows' planes are too poorly determined. 0° and 20° meet both targets
+// on both legs; 45° is disabled until met (its left leg is asserted below,
+// its right leg's achieved numbers after that).
 class RecordedDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(RecordedDirection, MeetsTheRealMotionTargets) {
@@ -105,17 +106,17 @@ TEST_P(RecordedDirection, MeetsTheRealMotionTargets) {
   ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Directions, RecordedDirection, ::testing::Values(0));
+INSTANTIATE_TEST_SUITE_P(Directions, RecordedDirection,
+                         ::testing::Values(0, 20));
 INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, RecordedDirection,
-                         ::testing::Values(20, 45));
+                         ::testing::Values(45));
 
 // The legs of the recorded walk that meet both targets.
 TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{20, "left"},    // 3.31 % / 2.37° (0°: both legs, above)
-              {45, "left"}};   // 3.56 % / 2.37°
+  } met[] = {{45, "left"}};  // 3.73 % / 2.36° (0°, 20°: both legs, above)
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -152,18 +153,16 @@ INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarDirection,
 // The must-show asks this of both legs. The far (left) leg, whose waist is
 // hidden behind the near hip in nearly every frame and solved through the
 // solver's pelvis prior (its line between the legs' normals,
-// SolveOptions::pelvis_axis_weight), meets it at 20° only (60 frames, seed
-// 1; left leg coverage / P-MPJPE % thigh / knee RMSE; along the far leg's
-// own normal before):
-//   0°: 100 / 3.20 % / 2.74° (3.32 % / 3.10°)
-//   20°: 100 / 3.58 % / 2.11° (4.08 % / 2.81°)
-//   45°: 93.3 / 4.26 % / 3.48° (4.28 % / 4.06°)
-// (0°: 3.28 % / 3.04°, 20°: 3.89 % / 2.42° before the priors of a knee
-// solved from the lengths next to a placed waist took an interpolated
-// angle's sd and cubic targets, solver.cc kSolvePlacedFactor)
-// (the near leg: 2.48 % / 0.25°, 3.23 % / 0.79°, 4.91 % / 1.69°). 0° and
-// 45° disabled until met (--gtest_also_run_disabled_tests shows them);
-// their achieved numbers are asserted below.
+// SolveOptions::pelvis_axis_weight), meets it at 0° and 20° (60 frames,
+// seed 1; left leg coverage / P-MPJPE % thigh / knee RMSE; before the
+// knee hidden at the clip's end beside the placed waist got an
+// extrapolated angle's prior):
+//   0°: 100 / 3.21 % / 2.36° (3.20 % / 2.74°: 8-12° in the last 3 frames)
+//   20°: 100 / 3.61 % / 2.18° (3.58 % / 2.11°)
+//   45°: 93.3 / 4.25 % / 3.56° (4.26 % / 3.48°)
+// (the near leg: 2.46 % / 0.25°, 3.22 % / 0.78°, 4.93 % / 1.71°). 45°
+// disabled until met (--gtest_also_run_disabled_tests shows it); its
+// achieved numbers are asserted below.
 class NonPlanarBothLegs : public ::testing::TestWithParam<int> {};
 
 TEST_P(NonPlanarBothLegs, MeetTheRealMotionTargets) {
@@ -174,9 +173,10 @@ TEST_P(NonPlanarBothLegs, MeetTheRealMotionTargets) {
   ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, kPlanarCoveragePct);
 }
 
-INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarBothLegs, ::testing::Values(20));
+INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarBothLegs,
+                         ::testing::Values(0, 20));
 INSTANTIATE_TEST_SUITE_P(DISABLED_Directions, NonPlanarBothLegs,
-                         ::testing::Values(0, 45));
+                         ::testing::Values(45));
 
 // Where a target is missed: the achieved (seeded) numbers, with a little
 // margin, so that a regression shows.
@@ -187,10 +187,8 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
     const char* leg;
     double max_pmpjpe_pct, max_knee_deg, min_coverage_pct;
   } achieved[] = {
-      {false, 0, "left", 3.4, 3.0, 95},    // 3.20 % / 2.74°, 100 %
-      {false, 45, "left", 4.5, 3.8, 90},   // 4.26 % / 3.48°, 93.3 %
-      {true, 20, "right", 5.6, 3.6, 90},   // 5.38 % / 3.38°, 95 %
-      {true, 45, "right", 4.8, 3.3, 92},   // 4.57 % / 3.06°, 95 %
+      {false, 45, "left", 4.5, 3.8, 90},  // 4.25 % / 3.56°, 93.3 %
+      {true, 45, "right", 5.8, 2.8, 92},  // 5.55 % / 2.54°, 95 %
   };
   for (const auto& a : achieved) {
     const std::string name = std::string(a.mocap ? "mocap-" : "nonplanar-") +

@@ -121,6 +121,8 @@ struct WindowCheck {
   double error_deg = NAN;
   double sd_deg = NAN;
   double truth_planarity_mm = NAN;  // RMS distance of truth from its plane
+  Eigen::Vector3d normal = Eigen::Vector3d::Constant(NAN);        // chosen
+  Eigen::Vector3d truth_normal = Eigen::Vector3d::Constant(NAN);  // z > 0
 };
 inline std::vector<WindowCheck> CheckWindows(const ScenarioOutcome& o) {
   std::vector<WindowCheck> checks;
@@ -137,8 +139,12 @@ inline std::vector<WindowCheck> CheckWindows(const ScenarioOutcome& o) {
     c.first = w.first_frame_number;
     c.last = w.last_frame_number;
     c.sd_deg = w.normal_sd_deg;
+    c.normal = w.normal;
     if (points.size() >= 3) {
       const FittedPlane truth_plane = FitPlane(points);
+      c.truth_normal = truth_plane.normal.z() < 0
+                           ? Eigen::Vector3d(-truth_plane.normal)
+                           : truth_plane.normal;
       c.error_deg =
           std::acos(std::min(1.0, std::abs(truth_plane.normal.dot(w.normal)))) *
           180.0 / M_PI;

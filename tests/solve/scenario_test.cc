@@ -56,9 +56,12 @@ TEST(SolverScenario, PrintsTable) {
       for (const auto& c : testing::CheckWindows(o)) {
         std::printf(
             "  %s %s frames %d-%d: normal %.2f deg from the truth's "
-            "plane, reported sd %.2f deg; truth off-plane %.1f mm\n",
+            "plane, reported sd %.2f deg; truth off-plane %.1f mm; "
+            "normal (%.3f %.3f %.3f) truth (%.3f %.3f %.3f)\n",
             s.name.c_str(), c.leg.c_str(), c.first, c.last, c.error_deg,
-            c.sd_deg, c.truth_planarity_mm);
+            c.sd_deg, c.truth_planarity_mm, c.normal.x(), c.normal.y(),
+            c.normal.z(), c.truth_normal.x(), c.truth_normal.y(),
+            c.truth_normal.z());
       }
     }
   }
@@ -202,20 +205,31 @@ TEST(SolverScenario, MocapWalkWithSkinMarkers) {
     double pmpjpe_pct, knee_rmse_deg, min_coverage_pct;
   };
   const MocapBound bounds[] = {
-      // Lateral waist (default): achieved % / deg in the comments.
-      {0, true, "right", 5.4, kHardMaxKneeRmseDeg, 80},  // 5.10 / 2.05
-      {0, true, "left", kHardMaxPmpjpePct, 3.5, 80},     // 3.64 / 3.22
-      {20, true, "right", 5.6, 4.9, 80},                 // 5.34 / 4.65
-      {20, true, "left", kHardMaxPmpjpePct, 3.9, 80},    // 3.77 / 3.63
-      {45, true, "right", 6.5, 4.5, 80},                 // 6.22 / 4.24
-      {45, true, "left", kHardMaxPmpjpePct, 3.3, 80},    // 4.62 / 2.97
-      // Waist at the hip joint centre.
-      {0, false, "right", kHardMaxPmpjpePct, 4.6, 80},  // 4.89 / 4.31
-      {0, false, "left", kHardMaxPmpjpePct, 3.0, 80},   // 3.40 / 2.72
-      {20, false, "right", 5.6, 5.4, 80},               // 5.35 / 5.14
-      {20, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg, 80},
-      {45, false, "right", 7.5, 4.4, 80},  // 7.10 / 4.18
-      {45, false, "left", kHardMaxPmpjpePct, 3.7, 80},  // 4.92 / 3.43
+      // Lateral waist (default): achieved % / deg in the comments. Before
+      // joint offsets were bounded (SolveOptions::max_joint_offset) and
+      // measured markers were put on their rays (measured_on_rays), the
+      // near (right) leg's offsets traded with its plane's tilt (0.4-0.95
+      // thigh lengths): 5.10 / 2.05, 5.34 / 4.65, 6.22 / 4.24.
+      {0, true, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
+       80},                                           // 4.13 / 1.72
+      {0, true, "left", kHardMaxPmpjpePct, 3.0, 80},  // 3.48 / 2.73
+      {20, true, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
+       80},                                            // 4.31 / 2.21
+      {20, true, "left", kHardMaxPmpjpePct, 2.8, 80},  // 3.53 / 2.57
+      {45, true, "right", 5.5, 3.4, 80},               // 5.25 / 3.11
+      {45, true, "left", kHardMaxPmpjpePct, 3.2, 80},  // 4.64 / 2.92
+      // Waist at the hip joint centre: its offsets from the lateral knee
+      // and ankle markers' planes exceed the bound, so it lost them (0 deg
+      // right 4.31 deg before).
+      {0, false, "right", 6.2, 7.4, 80},  // 5.89 / 7.08
+      {0, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
+       80},                                // 3.28 / 2.12
+      {20, false, "right", 6.7, 6.6, 80},  // 6.36 / 6.33
+      {20, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
+       80},                                // 3.32 / 1.49
+      {45, false, "right", 8.1, 7.0, 80},  // 7.79 / 6.71
+      {45, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
+       80},  // 4.79 / 2.44
   };
   for (const MocapBound& b : bounds) {
     const ScenarioOutcome& o =

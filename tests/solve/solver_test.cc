@@ -264,6 +264,142 @@ TEST(Solver, TwoLegsGetEquallyLongThighs) {
   EXPECT_EQ(r.trajectories.Find("left", "ankle")->window[0], 1);
 }
 
+// A detected marker is reported where its ray meets its joint's plane, so
+// it reprojects onto its own pixel; the rigid model's point (the option
+// off) does not under noise.
+TEST(Solver, DetectedMarkersAreReportedOnTheirRays) {
+  testing::SyntheticLegOptions o;
+  o.noise_px = 0.5;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  for (bool on_rays : {true, false}) {
+    SolveOptions options = AllFrames();
+    options.measured_on_rays = on_rays;
+    const SolveResult r = SolveTracks(leg.tracks, o.camera, options);
+    double sum2 = 0.0;
+    int n = 0;
+    for (const MarkerTrack& m : leg.tracks.markers) {
+      const JointTrajectory* t = r.trajectories.Find(m.leg, m.joint);
+      ASSERT_NE(t, nullptr);
+      for (int f = 0; f < o.frames; ++f) {
+        ASSERT_EQ(t->source[f], PointSource::kMeasured);
+        const Eigen::Vector2d e =
+            o.camera.PixelFromCamera(t->camera[f]) - m.pixel[f];
+        sum2 += e.squaredNorm();
+        ++n;
+      }
+    }
+    const double rms_px = std::sqrt(sum2 / n);
+    if (on_rays) {
+      EXPECT_LT(rms_px, 1e-6);
+    } else {
+      EXPECT_GT(rms_px, 0.2);  // the model's residual, about the noise
+    }
+  }
+}
+
+// Markers offset along the normal (lateral knee and ankle markers beside
+// the waist's plane) within SolveOptions::max_joint_offset are modelled by
+// joint offsets; beyond it the refit is not kept.
+TEST(Solver, JointOffsetsBeyondTheBoundAreNotKept) {
+  testing::SyntheticLegOptions o;
+  o.frames = 40;
+  o.noise_px = 0.2;
+  testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  // Knee 3 cm and ankle 6 cm off the waist's plane, towards the camera.
+  const double knee_off = 0.03, ankle_off = 0.06;  // metres
+  Tracks2D tracks = leg.tracks;
+  testing::TestRandom random(7);
+  for (int f = 0; f < o.frames; ++f) {
+    const Eigen::Vector3d knee = leg.knee[f] - knee_off * leg.normal;
+    const Eigen::Vector3d ankle = leg.ankle[f] - ankle_off * leg.normal;
+    tracks.Find("right", "knee")->pixel[f] =
+        o.camera.PixelFromCamera(knee) +
+        o.noise_px * Eigen::Vector2d(random.Normal(), random.Normal());
+    tracks.Find("right", "ankle")->pixel[f] =
+        o.camera.PixelFromCamera(ankle) +
+        o.noise_px * Eigen::Vector2d(random.Normal(), random.Normal());
+  }
+  SolveOptions options = AllFrames();
+  options.known_thigh_length_m = o.thigh_m;
+  const SolveResult kept = SolveTracks(tracks, o.camera, options);
+  ASSERT_EQ(kept.windows.size(), 1u);
+  ASSERT_EQ(kept.windows[0].joint_offsets.size(), 2u);
+  // Offsets along the (z > 0) normal: towards the camera is negative.
+  EXPECT_NEAR(kept.windows[0].joint_offsets[0], -knee_off, 0.015);
+  EXPECT_NEAR(kept.windows[0].joint_offsets[1], -ankle_off, 0.015);
+  // The ankle's offset is 0.13 thigh lengths: a bound below it drops them.
+  options.max_joint_offset = 0.1;
+  const SolveResult dropped = SolveTracks(tracks, o.camera, options);
+  for (double off : dropped.windows[0].joint_offsets) EXPECT_EQ(off, 0.0);
+  options.max_joint_offset = 0.0;
+  EXPECT_THROW(options.Check(), InputError);
+}
+
+// The far leg's waist is never seen (placed by the pelvis prior) and its
+// knee is hidden in the clip's last frames while the leg straightens: the
+// knee's angle there is extrapolated from the frames before, not left to
+// the link lengths alone, which a nearly straight leg turns into degrees of
+// error for every millimetre of the placed waist's -- and the far hip bobs
+// by 1.5 cm (pelvis obliquity) where the prior puts it on the near hip's
+// line. Measured: 2.7 / 2.8 / 3.8 deg error in the 3 hidden frames; 10 /
+// 12 / 17 deg from the lengths alone (the leg straight).
+TEST(Solver, KneeHiddenAtTheEndBesideAPlacedWaistFollowsItsMotion) {
+  testing::SyntheticLegOptions right;
+  right.frames = 40;
+  right.noise_px = 0.2;
+  testing::SyntheticLegOptions left = right;
+  left.leg = "left";
+  left.phase = -1.3;  // the knee extends from 27 to 17 deg in the last frames
+  left.seed = 2;
+  right.phase = left.phase - M_PI;
+  const testing::SyntheticLeg r_leg = testing::MakeSyntheticLeg(right);
+  testing::SyntheticLeg l_leg = testing::MakeSyntheticLeg(left);
+  // The left leg's plane 18 cm behind the right one's, along the normal,
+  // bobbing up and down once a stride.
+  Tracks2D tracks = r_leg.tracks;
+  std::vector<Eigen::Vector3d>* points[3] = {&l_leg.waist, &l_leg.knee,
+                                             &l_leg.ankle};
+  for (int j = 0; j < 3; ++j) {
+    MarkerTrack m = l_leg.tracks.markers[j];
+    for (int f = 0; f < left.frames; ++f) {
+      const double bob =
+          0.015 *
+          std::cos(2.0 * M_PI * left.stride_hz * f / left.fps + left.phase);
+      (*points[j])[f] += 0.18 * r_leg.normal + Eigen::Vector3d(0, bob, 0);
+      m.pixel[f] = left.camera.PixelFromCamera((*points[j])[f]);
+    }
+    tracks.markers.push_back(m);
+  }
+  MarkerTrack* waist = tracks.Find("left", "waist");
+  for (int f = 0; f < left.frames; ++f) {
+    waist->status[f] = MarkerStatus::kLost;
+    waist->pixel[f] = Eigen::Vector2d::Constant(NAN);
+  }
+  MarkerTrack* knee = tracks.Find("left", "knee");
+  const int first_hidden = left.frames - 3;
+  for (int f = first_hidden; f < left.frames; ++f) {
+    knee->status[f] = MarkerStatus::kLost;
+    knee->pixel[f] = Eigen::Vector2d::Constant(NAN);
+  }
+  const SolveResult r = SolveTracks(tracks, right.camera, AllFrames());
+  const JointTrajectory* w = r.trajectories.Find("left", "waist");
+  const JointTrajectory* k = r.trajectories.Find("left", "knee");
+  const JointTrajectory* a = r.trajectories.Find("left", "ankle");
+  ASSERT_TRUE(w && k && a);
+  auto flexion = [](const Eigen::Vector3d& w, const Eigen::Vector3d& k,
+                    const Eigen::Vector3d& a) {
+    const Eigen::Vector3d u = (k - w).normalized(), v = (a - k).normalized();
+    return std::acos(std::clamp(u.dot(v), -1.0, 1.0)) * kDegPerRad;
+  };
+  for (int f = first_hidden; f < left.frames; ++f) {
+    ASSERT_TRUE(k->camera[f].allFinite()) << f;
+    EXPECT_EQ(k->source[f], PointSource::kModel) << f;
+    const double truth = flexion(l_leg.waist[f], l_leg.knee[f], l_leg.ankle[f]);
+    const double estimate = flexion(w->camera[f], k->camera[f], a->camera[f]);
+    EXPECT_NEAR(estimate, truth, 5.0) << f;
+  }
+}
+
 TEST(Solver, SpecialPlanesRecoverNoiseFreeLegs) {
   testing::SyntheticLegOptions o;
   o.yaw_deg = 0.0;

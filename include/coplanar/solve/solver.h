@@ -78,8 +78,10 @@ struct SolveOptions {
   // Hidden markers. A frame is fitted when at least two of a chain's joints
   // are anchored (detected, or a waist placed by the pelvis prior); a hidden
   // middle joint follows from the link lengths, and a link whose angle no
-  // data give is interpolated from the nearest frames that see it (held for
-  // up to 2 frames at the ends) -- across at most this many frames.
+  // data give is interpolated from the nearest frames that see it -- across
+  // at most this many frames. Beyond the last (or before the first) frame
+  // that sees it, only a middle joint solved from the lengths gets a prior:
+  // its angles extrapolated linearly, up to this many frames.
   int max_fill_frames = 8;       // frames, >= 0
   double fill_angle_sd_deg = 6.0;  // prior sd of an interpolated angle, deg
   // The pelvis prior: a leg's hidden waist lies near where the line from
@@ -94,6 +96,17 @@ struct SolveOptions {
   // joint_offsets), kept when the Bayesian information criterion prefers
   // them (WindowSolution::joint_offsets).
   bool joint_offsets = true;
+  // ... and only while every offset is within this many first-link lengths
+  // (0.3: 13 cm on a 44 cm thigh, beyond the lateral markers' anatomical
+  // range). Larger ones are the offsets trading with the plane's tilt --
+  // offsets that grow along the leg tilt it -- not measuring the markers.
+  double max_joint_offset = 0.3;  // first-link lengths, > 0
+  // Detected markers are reported where their ray meets their joint's plane
+  // (the paper's reconstruction: the measurement, with the skin's motion
+  // and the leg's departures from the plane); false: the rigid model's
+  // points (smoother under pixel noise, but a rigid leg where the markers
+  // are not rigid). Hidden markers always come from the model.
+  bool measured_on_rays = true;
   bool pelvis_prior = true;
   double pelvis_sd_thigh = 0.05;  // thigh lengths, > 0
   // The line of the pelvis prior (the pelvis's lateral axis) runs along
