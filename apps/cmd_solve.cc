@@ -55,6 +55,10 @@ int RunSolve(int argc, char** argv) {
                    "a window grows while its RMS error stays <= this, px");
   parser.AddOption("window-overlap", &options.window.overlap_frames,
                    "frames shared by consecutive windows (auto)");
+  bool no_window_merge = false;
+  parser.AddFlag("no-window-merge", &no_window_merge,
+                 "keep neighbouring windows apart even where their union "
+                 "fits under the threshold (auto)");
   parser.AddOption("ga-population", &options.genetic.population_size,
                    "genetic search: individuals");
   parser.AddOption("ga-generations", &options.genetic.max_generations,
@@ -105,6 +109,7 @@ int RunSolve(int argc, char** argv) {
   options.pelvis_prior = !no_pelvis_prior;
   options.joint_offsets = !no_joint_offsets;
   options.measured_on_rays = !model_points;
+  options.window.merge_windows = !no_window_merge;
   options.Check();
 
   // Read and check everything before the output folder is touched.

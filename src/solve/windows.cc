@@ -65,6 +65,21 @@ std::vector<WindowSpan> SegmentVirtualPlanes(int num_frames, int min_frames,
     if (last >= num_frames - 1) break;
     start = std::max(start + 1, last + 1 - overlap);
   }
+  if (!options.merge_windows) return spans;
+  // A growth step can fail where a longer window fits again (a local
+  // optimum of that step's search): neighbours whose union, fitted afresh,
+  // stays under the threshold become one window.
+  for (size_t i = 0; i + 1 < spans.size();) {
+    const int first = spans[i].first, last = spans[i + 1].last;
+    const double e =
+        last - first + 1 <= max_frames ? fit(first, last, -1) : INFINITY;
+    if (e <= options.threshold_px) {
+      spans[i] = {first, last, e};
+      spans.erase(spans.begin() + i + 1);
+    } else {
+      ++i;
+    }
+  }
   return spans;
 }
 

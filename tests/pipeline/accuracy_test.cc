@@ -85,12 +85,14 @@ INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection,
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
 //   0°: 100 / 3.77 % / 1.99° | 98.3 / 3.60 % / 2.40°
 //   20°: 95.0 / 4.12 % / 2.36° | 96.7 / 2.97 % / 2.26°
-//   45°: 95.0 / 5.55 % / 2.54° | 98.3 / 3.73 % / 2.36°
+//   45°: 95.0 / 5.74 % / 2.71° | 98.3 / 3.71 % / 2.35°
 // Before the solver bounded the joint offsets (SolveOptions::
 // max_joint_offset: the near leg's offsets of 0.4-0.95 thigh lengths were
 // trading with its plane's tilt) and put measured markers on their rays
 // (measured_on_rays): 0° 4.43 % / 1.93° | 3.64 % / 2.22°, 20° 5.38 % /
-// 3.38° | 3.31 % / 2.37°, 45° 4.57 % / 3.06° | 3.56 % / 2.37°. At 45° the
+// 3.38° | 3.31 % / 2.37°, 45° 4.57 % / 3.06° | 3.56 % / 2.37°; before
+// neighbouring windows that fit together were merged (WindowOptions::
+// merge_windows) the near leg at 45° had two: 5.55 % / 2.54°. At 45° the
 // near leg's one plane per clip cannot meet the P-MPJPE target: the
 // truth's own best plane gives 5.61 % (solver scenario floor), and shorter
 // windows' planes are too poorly determined. 0° and 20° meet both targets
@@ -116,7 +118,9 @@ TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{45, "left"}};  // 3.73 % / 2.36° (0°, 20°: both legs, above)
+  } met[] = {{45, "left"},    // 3.71 % / 2.35° (0°, 20°: both legs, above)
+              {10, "right"},   // 3.87 % / 2.16°
+              {30, "left"}};   // 3.23 % / 2.17°
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -188,7 +192,11 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
     double max_pmpjpe_pct, max_knee_deg, min_coverage_pct;
   } achieved[] = {
       {false, 45, "left", 4.5, 3.8, 90},  // 4.25 % / 3.56°, 93.3 %
-      {true, 45, "right", 5.8, 2.8, 92},  // 5.55 % / 2.54°, 95 %
+      {true, 45, "right", 5.9, 2.9, 92},  // 5.74 % / 2.71°, 95 %
+      // Between the must-show's directions: 10° far knee, 30° near knee
+      // (8.01 % / 2.65° before windows that fit together were merged).
+      {true, 10, "left", 3.8, 3.6, 92},   // 3.49 % / 3.39°, 96.7 %
+      {true, 30, "right", 4.9, 2.8, 90},  // 4.57 % / 2.57°, 93.3 %
   };
   for (const auto& a : achieved) {
     const std::string name = std::string(a.mocap ? "mocap-" : "nonplanar-") +

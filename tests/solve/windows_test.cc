@@ -108,12 +108,41 @@ TEST(SegmentVirtualPlanes, FailedFitsDoNotGrowTheWindow) {
   WindowOptions options;
   options.min_frames = 4;
   options.max_frames = 0;
+  options.merge_windows = false;  // fresh fits of any length succeed here
   const auto spans =
       SegmentVirtualPlanes(12, 4, options, [](int, int, int grow_from) {
         return grow_from < 0 ? 0.1 : std::numeric_limits<double>::infinity();
       });
   ASSERT_EQ(spans.size(), 3u);
   for (const WindowSpan& s : spans) EXPECT_EQ(s.num_frames(), 4);
+}
+
+// A growth step that fails (a local optimum of its warm-started search)
+// where the longer window fits again afresh: the neighbours are merged,
+// unless merging is off; a real break is never merged over.
+TEST(SegmentVirtualPlanes, NeighboursThatFitTogetherAreMerged) {
+  WindowOptions options;
+  options.min_frames = 10;
+  options.step_frames = 5;
+  BreakFit breaks{{60}};
+  auto fit = [&](int a, int b, int g) {
+    if (g >= 0 && b == 14) return 10.0;  // the failed step
+    return breaks(a, b, g);
+  };
+  const auto merged = SegmentVirtualPlanes(100, 10, options, fit);
+  ExpectCovered(merged, 100);
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].last, 59);
+  EXPECT_EQ(merged[1].first, 60);
+  for (const WindowSpan& s : merged)
+    EXPECT_LE(s.error_px, options.threshold_px);
+  options.merge_windows = false;
+  const auto split = SegmentVirtualPlanes(100, 10, options, fit);
+  ExpectCovered(split, 100);
+  ASSERT_EQ(split.size(), 3u);
+  EXPECT_EQ(split[0].last, 9);
+  EXPECT_EQ(split[1].first, 10);
+  EXPECT_EQ(split[1].last, 59);
 }
 
 TEST(WindowOptions, CheckNamesTheBadFieldAndValue) {

@@ -4,7 +4,8 @@
 // each with its own plane. A window starts with `min_frames` frames and
 // grows by `step_frames` while its error (RMS reprojection, pixels) stays
 // under `threshold_px` and it is shorter than `max_frames`; then a new
-// window starts, sharing `overlap_frames` with the previous one.
+// window starts, sharing `overlap_frames` with the previous one;
+// neighbours that fit together are merged (WindowOptions::merge_windows).
 #include <functional>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct WindowOptions {
                               // one, >= 0 and < min_frames
   int max_gap_frames = 15;    // more consecutive unusable frames than this
                               // (markers lost) end a window (auto mode)
+  // Then neighbouring windows whose union, fitted afresh, stays under
+  // threshold_px (and max_frames) are merged: a growth step can fail at a
+  // local optimum of its search where a longer window fits again.
+  bool merge_windows = true;
   // Throws InputError naming the bad field and value.
   void Check() const;
 };
