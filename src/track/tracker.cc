@@ -70,6 +70,11 @@ struct Leg {
   // with depth (as the radii do) and with its orientation when the leg's
   // plane is not fronto-parallel.
   std::vector<double> link_lo, link_hi;
+  // Link k's pixel length in the previous frame, where both its ends were
+  // measured (0 = not): a link measured in consecutive frames is held to
+  // it, since in an oblique view its image length changes faster than the
+  // running length follows (the shank swinging in depth).
+  std::vector<double> link_last;
   std::vector<bool> borrowed;  // link k not measured yet: from another leg
   std::vector<Blob> blobs;
   int next_id = 0;
@@ -370,6 +375,7 @@ MarkerTracker::MarkerTracker(const MarkerSet& markers,
     leg.borrowed.assign(lm.joints.size() - 1, false);
     leg.link_lo.assign(lm.joints.size() - 1, 0.0);
     leg.link_hi.assign(lm.joints.size() - 1, 0.0);
+    leg.link_last.assign(lm.joints.size() - 1, 0.0);
     impl_->legs.push_back(std::move(leg));
   }
   impl_->stats.blobs_per_leg.assign(markers.legs.size(), 0);
@@ -537,9 +543,10 @@ void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
       const Slot& b = leg.slots[j + 1];
       const bool returning =
           a.misses > 0 || !a.has_pos || b.misses > 0 || !b.has_pos;
-      if (returning ? LinkFits(leg, j, length, scale, options.link_tolerance)
-                    : std::abs(length - leg.link[j]) <=
-                          options.link_tolerance * leg.link[j]) {
+      const double last = leg.link_last[j] > 0 ? leg.link_last[j] : leg.link[j];
+      if (returning
+              ? LinkFits(leg, j, length, scale, options.link_tolerance)
+              : std::abs(length - last) <= options.link_tolerance * last) {
         continue;
       }
       worst = residual[j] >= residual[j + 1] ? j : j + 1;
@@ -1144,9 +1151,11 @@ const TrackerFrame& MarkerTracker::Update(
     for (int k = 0; k + 1 < n; ++k) {
       const Slot& a = leg.slots[k];
       const Slot& b = leg.slots[k + 1];
+      leg.link_last[k] = 0.0;
       if (a.det < 0 || b.det < 0) continue;
       const double length =
           (detections[a.det].pixel - detections[b.det].pixel).norm();
+      leg.link_last[k] = length;
       leg.link[k] = leg.link[k] > 0 && !leg.borrowed[k]
                         ? 0.8 * leg.link[k] + 0.2 * length
                         : length;

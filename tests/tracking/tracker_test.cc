@@ -39,6 +39,10 @@ struct ToyWalker {
   // direction, as x does), by `recede` per `speed` pixels: a foot in swing,
   // moving faster than the hip, recedes faster; one in stance not at all.
   bool depth_along_x = false;
+  // The near leg seen steeply (walking away at 60 deg): its shank swinging
+  // in depth shortens in the image by up to this fraction as the knee
+  // flexes.
+  double shank_foreshortening = 0.0;
   double Scale(int frame) const { return 1.0 / (1.0 + recede * frame); }
   double Radius(int frame) const { return radius * Scale(frame); }
   double MarkerRadius(int frame, int leg, int joint) const {
@@ -57,9 +61,12 @@ struct ToyWalker {
     const Eigen::Vector2d knee =
         waist + l * Eigen::Vector2d(oblique * std::sin(thigh), std::cos(thigh));
     if (joint == 1) return knee;
-    const double shank = thigh - 0.3 * (1 + std::sin(phase + 1.0));
+    const double bend = 1 + std::sin(phase + 1.0);  // 0..2
+    const double shank = thigh - 0.3 * bend;
+    const double ls =
+        l * (1 - (leg == 0 ? 0.5 * shank_foreshortening * bend : 0.0));
     return knee +
-           l * Eigen::Vector2d(oblique * std::sin(shank), std::cos(shank));
+           ls * Eigen::Vector2d(oblique * std::sin(shank), std::cos(shank));
   }
 };
 
@@ -204,6 +211,26 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
   }
   ASSERT_EQ(static_cast<int>(out.size()), frames);
   ExpectAllDetectedExcept(out, w, 0, 1, hide_from, hide_to);
+}
+
+// A leg seen steeply (walking away at 60 deg, tests/pipeline): the shank's
+// image length changes by up to 5 % a frame, faster than the running link
+// length follows (it lagged by more than link_tolerance, and the ankle was
+// refused as a broken link in half the frames). A link measured in
+// consecutive frames is held to its last length instead.
+TEST(Tracker, ShankShorteningFastInASteepViewStaysDetected) {
+  ToyWalker w;
+  w.shank_foreshortening = 0.5;
+  const double l0 = (w.Joint(0, 0, 2) - w.Joint(0, 0, 1)).norm();
+  double shortest = l0, longest = l0;
+  for (int f = 0; f < 60; ++f) {
+    const double l = (w.Joint(f, 0, 2) - w.Joint(f, 0, 1)).norm();
+    shortest = std::min(shortest, l), longest = std::max(longest, l);
+  }
+  ASSERT_LT(shortest, 0.6 * longest);
+  const Frames out =
+      RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
+  ExpectAllDetectedExcept(out, w);
 }
 
 // A joint lost while hidden comes back in a slow phase (the knee of a leg
