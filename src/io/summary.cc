@@ -117,6 +117,8 @@ Json RunSummary::ToJson() const {
     l["knee_flexion_max_deg"] = s.knee_max_deg;
     l["thigh_length"] = s.thigh_length;
     l["shank_length"] = s.shank_length;
+    l["plane_view_angle_deg"] = s.view_angle_deg;
+    l["normal_sd_deg"] = s.normal_sd_deg;
     legs_json.Push(std::move(l));
   }
   Json& timing = j["timings"] = Json::Array();

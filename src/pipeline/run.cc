@@ -331,12 +331,29 @@ RunResult Run(const RunOptions& options) {
   result.angles = ComputeAngles(trajectories, angle_options);
   for (const std::string& leg : tracks.Legs()) {
     std::vector<double> rms;
+    double view = NAN, sd = NAN;
     for (const WindowSolution& w : result.solve.windows) {
-      if (w.leg == leg) rms.push_back(w.rms_px);
+      if (w.leg != leg) continue;
+      rms.push_back(w.rms_px);
+      if (!(view >= w.view_angle_deg)) view = w.view_angle_deg;
+      if (!(sd >= w.normal_sd_deg)) sd = w.normal_sd_deg;
     }
-    summary.legs.push_back(SummariseLeg(trajectories, result.angles, leg, rms,
-                                        angle_options.waist, angle_options.knee,
-                                        angle_options.ankle));
+    LegSummary ls =
+        SummariseLeg(trajectories, result.angles, leg, rms, angle_options.waist,
+                     angle_options.knee, angle_options.ankle);
+    ls.view_angle_deg = view;
+    ls.normal_sd_deg = sd;
+    if (view > kObliqueViewWarnDeg) {
+      const std::string w =
+          leg + " leg: its plane is seen " + Num(std::round(view)) +
+          " deg from face-on (more than " + Num(kObliqueViewWarnDeg) +
+          "): its depth is poorly determined and the leg's departures from "
+          "its plane weigh more (recorded gait seen at 60 deg: 8.5 % of the "
+          "thigh, knee 4.9 deg RMS); film closer to a side view";
+      Warn(w);
+      summary.warnings.push_back(w);
+    }
+    summary.legs.push_back(std::move(ls));
   }
   auto stage = [&](const std::string& name) {
     summary.outputs.push_back(name);

@@ -1649,6 +1649,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
         s.link_lengths.push_back(w.chosen.model.LinkLength(i) * s.scale);
         s.joint_offsets.push_back(w.chosen.model.Offset(i + 1) * s.scale);
       }
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      int points = 0;
       for (int r : w.rows) {
         for (int j = 0; j <= K; ++j) {
           const std::string& name = chain.joints[j];
@@ -1662,7 +1664,12 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
           t.camera[r] = p * s.scale;
           t.source[r] = src;
           t.window[r] = s.window;
+          centroid += p, ++points;
         }
+      }
+      if (points > 0 && centroid.norm() > 0) {
+        s.view_angle_deg = AngleBetweenDeg(s.normal, centroid);
+        s.view_angle_deg = std::min(s.view_angle_deg, 180.0 - s.view_angle_deg);
       }
       out_leg.windows.push_back(std::move(s));
     }

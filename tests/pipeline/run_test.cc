@@ -164,6 +164,36 @@ TEST(RunCommand, FocalOrFieldOfViewWithoutCalibrationWarns) {
               320.0 / std::tan(30 * M_PI / 180), 1e-6);
 }
 
+// A walk seen steeply (60 deg to the image plane): the legs' planes are
+// seen about 60 deg from face-on, which summary.json reports and a warning
+// names; the side-view clip (20 deg) gets no such warning.
+TEST(RunCommand, SteepViewOfTheLegsWarns) {
+  SynthOptions o = testing::DefaultScenario(60, 30);
+  const testing::Clip& steep = testing::MakeClip("steep-60", o);
+  for (const testing::Clip* clip : {&steep, &SmallClip()}) {
+    testing::TempDir out("run");
+    const auto r = testing::RunCoplanar(
+        "run " + clip->video() + " --camera " + clip->camera() + " --markers " +
+        clip->markers() + " --no-overlay --out " + out.str());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const bool warned =
+        r.output.find("from face-on (more than 55)") != std::string::npos;
+    const Json s = Json::Parse(testing::ReadText(out / "summary.json"));
+    const Json* legs = s.Get("legs");
+    ASSERT_TRUE(legs && legs->size() == 2u);
+    for (size_t i = 0; i < legs->size(); ++i) {
+      const double view = legs->at(i).Get("plane_view_angle_deg")->number();
+      if (clip == &steep) {
+        EXPECT_GT(view, 55.0);
+        EXPECT_LT(view, 70.0);
+      } else {
+        EXPECT_LT(view, 30.0);
+      }
+    }
+    EXPECT_EQ(warned, clip == &steep) << r.output;
+  }
+}
+
 // --- bad input: one line, exit 2, nothing written ---
 
 void ExpectCleanFailure(const testing::CommandResult& r,

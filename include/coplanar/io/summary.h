@@ -31,6 +31,10 @@ struct LegSummary {
   double knee_max_deg = NAN;
   double thigh_length = NAN;  // mean over frames, in the output unit
   double shank_length = NAN;
+  // Largest over the leg's windows: the plane's angle to the line of sight
+  // (WindowSolution::view_angle_deg) and the normal's sd, degrees.
+  double view_angle_deg = NAN;
+  double normal_sd_deg = NAN;
 };
 
 struct RunSummary {

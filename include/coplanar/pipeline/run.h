@@ -52,6 +52,13 @@ AnchorReport DropUnanchoredModelPoints(const Tracks2D& tracks,
                                        const AnchorOptions& options,
                                        Trajectories3D* trajectories);
 
+// A leg whose plane is seen more obliquely than this (degrees between its
+// normal and the line of sight) gets a warning: depth along the line of
+// sight is then poorly determined. Measured on the recorded walk (near leg,
+// P-MPJPE / knee RMSE): 45 deg 5.7 % / 2.7 deg, 60 deg 8.5 % / 4.9 deg,
+// 75 deg 15 % / 20 deg.
+constexpr double kObliqueViewWarnDeg = 55.0;
+
 struct RunOptions {
   std::string video_path;  // input video (any container FFmpeg decodes)
   std::string out_dir;     // output folder (created when absent)

@@ -142,6 +142,11 @@ struct WindowSolution {
   double cost = 0.0;           // final 1/2 sum of squared pixel residuals, px^2
   double xi = 0.0;             // alpha xi1 + beta xi2 at the final plane
   double rms_px = 0.0;         // RMS marker reprojection error, pixels
+  // Angle between the normal and the line of sight to the window's points,
+  // degrees (0 = the plane faces the camera, 90 = seen edge-on). Depth is
+  // the worse determined the larger it is (coplanar run warns beyond
+  // kObliqueViewWarnDeg in pipeline/run.h).
+  double view_angle_deg = NAN;
   // Standard deviation of the normal, degrees: the Gauss-Newton one
   // (normal_sd_noise_deg) combined with half the change of the normal
   // between the window's halves beyond what their noise explains (a leg
