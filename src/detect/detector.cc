@@ -39,9 +39,7 @@ bool HueInRange(const HsvRange& range, int margin, int h) {
 
 [[noreturn]] void BadOption(const std::string& field, double value,
                             const std::string& need) {
-  std::ostringstream s;
-  s << "DetectOptions::" << field << " = " << value << ": " << need;
-  throw InputError(s.str());
+  ThrowBadOption("DetectOptions." + field, value, need);
 }
 
 // Sectors of the outline test (22.5 deg each) and the windows compared.

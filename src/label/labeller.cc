@@ -10,15 +10,11 @@ namespace coplanar {
 
 void LabelOptions::Check() const {
   if (!(order_tolerance >= 0) || order_tolerance > 1) {
-    std::ostringstream s;
-    s << "LabelOptions::order_tolerance = " << order_tolerance
-      << ": need 0 <= t <= 1";
-    throw InputError(s.str());
+    ThrowBadOption("LabelOptions.order_tolerance", order_tolerance,
+                   "need 0 <= t <= 1");
   }
   if (!(max_link_ratio >= 1)) {
-    std::ostringstream s;
-    s << "LabelOptions::max_link_ratio = " << max_link_ratio << ": need >= 1";
-    throw InputError(s.str());
+    ThrowBadOption("LabelOptions.max_link_ratio", max_link_ratio, "need >= 1");
   }
 }
 

@@ -26,8 +26,8 @@ void TrackVideoOptions::Check() const {
   label.Check();
   markers.Check("marker set");
   if (decode_threads < 0 || decode_threads > 256) {
-    throw InputError("TrackVideoOptions::decode_threads = " +
-                     std::to_string(decode_threads) + ": need 0 .. 256");
+    ThrowBadOption("TrackVideoOptions.decode_threads", decode_threads,
+                   "need 0 .. 256");
   }
 }
 

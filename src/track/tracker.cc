@@ -21,9 +21,7 @@ using Vec2 = Eigen::Vector2d;
 
 [[noreturn]] void BadOption(const std::string& field, double value,
                             const std::string& need) {
-  std::ostringstream s;
-  s << "TrackerOptions::" << field << " = " << value << ": " << need;
-  throw InputError(s.str());
+  ThrowBadOption("TrackerOptions." + field, value, need);
 }
 
 // A track of one blob of a leg's colour (marker or clutter).
