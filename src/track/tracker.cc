@@ -291,7 +291,9 @@ struct MarkerTracker::Impl {
     const double area_weight = 0.5 / (1 + misses);
     const double loss = std::max(0.0, 1 - d.circularity / circ) +
                         area_weight * std::max(0.0, 1 - d.area_px / area);
-    if (loss > ShapeTolerance(d.radius_px)) return false;
+    // The tolerance follows the marker's size, not the blob's: a partly
+    // hidden blob is small because it is hidden.
+    if (loss > ShapeTolerance(std::sqrt(area / M_PI))) return false;
     // A marker not measured in the previous frame (after a gap, or never
     // seen) is usually coming out from behind what hid it: its first
     // frames back are often still partly covered. Its size, roundness and
@@ -702,7 +704,7 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     const double loss =
         (1 - h.circularity / circ) + 0.5 * (1 - h.area / area_near(f));
     if (options.partial_shape_loss > 0 &&
-        loss > ShapeTolerance(std::sqrt(h.area / M_PI))) {
+        loss > ShapeTolerance(std::sqrt(area_near(f) / M_PI))) {
       continue;
     }
     if (options.returning_cover_score > 0 && ref_area > 0 &&

@@ -289,6 +289,35 @@ TEST(Tracker, MarkerBackAfterAGapMustLookWhole) {
             MarkerStatus::kDetected);
 }
 
+// A small marker (4 px radius, a walker far away) going into cover while
+// tracked: 30 % of it still shows, as a blob of 2.3 px radius (drawn
+// here as a smaller disc: round, as the far knee's sliver at 5 m measured,
+// circularity 0.90). The shape tolerance, wider for small markers (their
+// shapes are noisier), must follow the marker's size, not the blob's -- a
+// partly hidden blob is small because it is hidden. (Taken, the far knee's
+// prediction ran away with the blob's jump: recall 93.6 -> 100 % on that
+// clip with the fix.)
+TEST(Tracker, SmallMarkerGoingIntoCoverIsNotTakenForWhole) {
+  ToyWalker w;
+  w.radius = 4.2;
+  w.link = 60.0;
+  const int covered = 20;
+  auto draw = [&](int f, cv::Mat* img) {
+    std::set<std::pair<int, int>> hidden;
+    if (f == covered) hidden.insert({0, 1});
+    DrawWalker(w, f, img, hidden);
+    if (f == covered) {
+      DrawDisc(img, w.Joint(f, 0, 1), std::sqrt(0.3) * w.Radius(f), kColour[0]);
+    }
+  };
+  const Frames out = RunTracker(30, draw);
+  EXPECT_NE(out[covered][0][1].status, MarkerStatus::kDetected);
+  for (int f = covered + 1; f < 30; ++f) {
+    ASSERT_EQ(out[f][0][1].status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((out[f][0][1].pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+  }
+}
+
 // Going away obliquely, a foot in swing recedes faster than the rest of the
 // leg: hidden for 4 frames of its swing, the ankle comes back whole with
 // 23 % of its area gone (against 12 % for the waist). Its blob
