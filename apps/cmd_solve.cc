@@ -86,6 +86,9 @@ int RunSolve(int argc, char** argv) {
   parser.AddOption("max-joint-offset", &options.max_joint_offset,
                    "largest joint offset kept, first-link lengths (larger "
                    "ones trade with the plane's tilt)");
+  parser.AddOption("max-untied-joint-offset", &options.max_untied_joint_offset,
+                   "the same for a window whose waist is never placed by the "
+                   "pelvis prior (the first leg)");
   bool model_points = false;
   parser.AddFlag("model-points", &model_points,
                  "report detected markers at the rigid model's points "

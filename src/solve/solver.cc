@@ -501,8 +501,14 @@ class ChainSolver {
     }
     // Beyond the markers' anatomical range the offsets are trading with the
     // plane's tilt (offsets growing along the leg tilt it), not measuring.
+    // A window with no first-joint targets has nothing but its own markers
+    // to tell the two apart: a tighter bound (SolveOptions::
+    // max_untied_joint_offset).
+    bool tied = false;
+    for (int r = first; r <= last && !tied; ++r) tied = HasTarget(rows_[r]);
     const double max_offset =
-        options_.max_joint_offset * std::abs(c.model.lengths[0]);
+        (tied ? options_.max_joint_offset : options_.max_untied_joint_offset) *
+        std::abs(c.model.lengths[0]);
     for (double o : c.model.offsets) {
       if (!(std::abs(o) <= max_offset)) return false;
     }
@@ -1359,6 +1365,11 @@ void SolveOptions::Check() const {
   }
   if (!(max_joint_offset > 0.0) || !std::isfinite(max_joint_offset)) {
     Bad("max_joint_offset", max_joint_offset,
+        "must be > 0 (first-link lengths)");
+  }
+  if (!(max_untied_joint_offset > 0.0) ||
+      !std::isfinite(max_untied_joint_offset)) {
+    Bad("max_untied_joint_offset", max_untied_joint_offset,
         "must be > 0 (first-link lengths)");
   }
   if (!(pelvis_sd_thigh > 0.0) || !std::isfinite(pelvis_sd_thigh)) {

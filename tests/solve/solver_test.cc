@@ -328,10 +328,18 @@ TEST(Solver, JointOffsetsBeyondTheBoundAreNotKept) {
   EXPECT_NEAR(kept.windows[0].joint_offsets[0], -knee_off, 0.015);
   EXPECT_NEAR(kept.windows[0].joint_offsets[1], -ankle_off, 0.015);
   // The ankle's offset is 0.13 thigh lengths: a bound below it drops them.
+  // (One leg alone: no waist is placed by the pelvis prior, so the untied
+  // bound holds; the tied one does not apply.)
   options.max_joint_offset = 0.1;
+  const SolveResult tied_bound = SolveTracks(tracks, o.camera, options);
+  EXPECT_NE(tied_bound.windows[0].joint_offsets[1], 0.0);
+  options.max_untied_joint_offset = 0.1;
   const SolveResult dropped = SolveTracks(tracks, o.camera, options);
   for (double off : dropped.windows[0].joint_offsets) EXPECT_EQ(off, 0.0);
   options.max_joint_offset = 0.0;
+  EXPECT_THROW(options.Check(), InputError);
+  options.max_joint_offset = 0.3;
+  options.max_untied_joint_offset = -1.0;
   EXPECT_THROW(options.Check(), InputError);
 }
 

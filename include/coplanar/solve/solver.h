@@ -101,6 +101,12 @@ struct SolveOptions {
   // range). Larger ones are the offsets trading with the plane's tilt --
   // offsets that grow along the leg tilt it -- not measuring the markers.
   double max_joint_offset = 0.3;  // first-link lengths, > 0
+  // ... within this many where no first joint of the window is placed by
+  // the pelvis prior (the first leg, a leg whose waist is always seen):
+  // nothing but the leg's own markers then separates offsets from the
+  // tilt, and on the recorded walk such legs' offsets (0.25-0.81 thighs)
+  // always came with their plane 9-26 deg off the truth's.
+  double max_untied_joint_offset = 0.15;  // first-link lengths, > 0
   // Detected markers are reported where their ray meets their joint's plane
   // (the paper's reconstruction: the measurement, with the skin's motion
   // and the leg's departures from the plane); false: the rigid model's
