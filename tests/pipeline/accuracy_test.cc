@@ -212,6 +212,26 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
   }
 }
 
+// A later stretch of the recording (from 1.8 s) at 20°: the near leg had
+// kept joint offsets of 0.25 thighs (under the 0.3 bound), its plane 9 deg
+// off: 5.58 % / 4.34°. Solved alone it is now held to the untied bound
+// (SolveOptions::max_untied_joint_offset): 4.09 % / 2.26°. The far leg
+// misses the knee target there (3.96 % / 4.12°: its waist is hidden in most
+// frames and the pelvis prior does not follow the pelvis's rotation).
+TEST(RunAccuracy, RecordedWalkLaterStretchNearLegMeetsTheTargets) {
+  SynthOptions synth = testing::MocapScenario(20, kFrames);
+  synth.mocap.start_s = 1.8;
+  const EvalResult r = RunAndEvaluate("mocap-20-from-1.8", synth);
+  const LegMetrics* near = r.Find("right");
+  const LegMetrics* far = r.Find("left");
+  ASSERT_TRUE(near && far);
+  EXPECT_LE(near->pmpjpe_pct_thigh, kRealPmpjpePct);
+  EXPECT_LE(near->knee_rmse_deg, kRealKneeRmseDeg);
+  EXPECT_GE(near->coverage_pct, 95.0);
+  EXPECT_LE(far->pmpjpe_pct_thigh, kRealPmpjpePct);
+  EXPECT_LE(far->knee_rmse_deg, 4.5);  // achieved 4.12°
+}
+
 // --thigh-length 0.44 on a clip whose true thigh is 0.44 m: metres.
 TEST(RunAccuracy, KnownThighLengthGivesMetres) {
   SynthOptions synth = testing::DefaultScenario(20, kFrames);
