@@ -232,6 +232,15 @@ struct Problem {
 
   // Joint offsets: free, with a prior of sd offset_sd (plane units) each.
   double offset_weight = 0.0;
+  // And a prior of sd kink_sd on each middle joint's offset from the line
+  // between the first and the last joint's: o_k - kink_coef[k] o_K, with
+  // kink_coef[k] the chain's length up to joint k over its whole length.
+  double kink_weight = 0.0;
+  double kink_coef[K > 0 ? K : 1] = {};
+  double KinkResidual(const VecG& g, int k) const {
+    return kink_weight *
+           (g[kOffset + k - 1] - kink_coef[k] * g[kOffset + K - 1]);
+  }
 
   Problem(const ChainPixels& obs, const Camera& cam, PlaneConstraint constraint,
           const ChainPriors* prior, const RefineOptions* options = nullptr)
@@ -247,7 +256,8 @@ struct Problem {
       const bool offsets = options && options->joint_offsets;
       for (int k = 0; k < K; ++k) free_global[kOffset + k] = offsets;
       if (offsets) offset_weight = 1.0;  // set from the lengths in Refine
-      num_prior_terms += offsets ? K : 0;
+      if (offsets && K > 1) kink_weight = 1.0;
+      num_prior_terms += offsets ? 2 * K - 1 : 0;
     }
     const int F = obs.num_frames();
     for (int f = 0; f < F; ++f) {
@@ -397,6 +407,12 @@ struct Problem {
           prior += r * r;
         }
       }
+      if (kink_weight > 0.0) {
+        for (int k = 1; k < K; ++k) {
+          const double r = KinkResidual(s.global, k);
+          prior += r * r;
+        }
+      }
     }
     if (prior_cost) *prior_cost = 0.5 * prior;
     return 0.5 * (cost + prior);
@@ -457,6 +473,21 @@ struct Problem {
         cost += 0.5 * r * r;
         n->A(i, i) += offset_weight * offset_weight;
         n->gg[i] += offset_weight * r;
+      }
+    }
+    if (X && kink_weight > 0.0) {
+      for (int k = 1; k < K; ++k) {
+        const int a = std::min(kOffset + k - 1, G - 1);
+        const int b = std::min(kOffset + K - 1, G - 1);
+        const double r = KinkResidual(s.global, k);
+        const double da = kink_weight, db = -kink_weight * kink_coef[k];
+        cost += 0.5 * r * r;
+        n->A(a, a) += da * da;
+        n->A(a, b) += da * db;
+        n->A(b, a) += da * db;
+        n->A(b, b) += db * db;
+        n->gg[a] += da * r;
+        n->gg[b] += db * r;
       }
     }
     return cost;
@@ -566,6 +597,18 @@ RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
     problem.offset_weight =
         (priors ? priors->pixel_sd : 0.5) /
         std::max(options.offset_sd * std::abs(model->lengths[0]), 1e-9);
+  }
+  if (problem.kink_weight > 0.0) {
+    problem.kink_weight =
+        (priors ? priors->pixel_sd : 0.5) /
+        std::max(options.kink_sd * std::abs(model->lengths[0]), 1e-9);
+    double total = 0.0;
+    for (int k = 0; k < K; ++k) total += std::abs(model->lengths[k]);
+    double partial = 0.0;
+    for (int k = 1; k < K; ++k) {
+      partial += std::abs(model->lengths[k - 1]);
+      problem.kink_coef[k] = total > 0.0 ? partial / total : 0.0;
+    }
   }
   RefineSummary summary;
   const int F = observed.num_frames();
@@ -754,6 +797,9 @@ void RefineOptions::Check() const {
   if (max_iterations < 1) Bad("max_iterations", max_iterations, "must be >= 1");
   if (!(offset_sd > 0.0) || !std::isfinite(offset_sd)) {
     Bad("offset_sd", offset_sd, "must be > 0 (first-link lengths)");
+  }
+  if (!(kink_sd > 0.0) || !std::isfinite(kink_sd)) {
+    Bad("kink_sd", kink_sd, "must be > 0 (first-link lengths)");
   }
   if (!(function_tolerance >= 0.0)) {
     Bad("function_tolerance", function_tolerance, "must be >= 0");

@@ -84,8 +84,8 @@ INSTANTIATE_TEST_SUITE_P(Directions, PlanarDirection,
 // trochanter, MocapOptions::waist_at_trochanter). Measured (60 frames, seed
 // 1; coverage % / P-MPJPE % thigh / knee RMSE, right | left):
 //   0°: 100 / 3.77 % / 1.99° | 98.3 / 3.60 % / 2.40°
-//   20°: 95.0 / 4.12 % / 2.36° | 96.7 / 2.97 % / 2.26°
-//   45°: 95.0 / 5.74 % / 2.71° | 98.3 / 3.71 % / 2.35°
+//   20°: 95.0 / 4.12 % / 2.36° | 96.7 / 2.97 % / 2.21°
+//   45°: 95.0 / 5.74 % / 2.71° | 98.3 / 3.71 % / 2.32°
 // Before the solver bounded the joint offsets (SolveOptions::
 // max_joint_offset: the near leg's offsets of 0.4-0.95 thigh lengths were
 // trading with its plane's tilt) and put measured markers on their rays
@@ -118,9 +118,9 @@ TEST(RunAccuracy, RecordedWalkLegsThatMeetTheTargets) {
   const struct {
     int direction;
     const char* leg;
-  } met[] = {{45, "left"},    // 3.71 % / 2.35° (0°, 20°: both legs, above)
-              {10, "right"},   // 3.87 % / 2.16°
-              {30, "left"}};   // 3.23 % / 2.17°
+  } met[] = {{45, "left"},   // 3.71 % / 2.32° (0°, 20°: both legs, above)
+             {10, "right"},  // 3.87 % / 2.16°
+             {30, "left"}};  // 3.21 % / 2.11°
   for (const auto& m : met) {
     const EvalResult r =
         RunAndEvaluate("mocap-" + std::to_string(m.direction),
@@ -191,11 +191,11 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
     const char* leg;
     double max_pmpjpe_pct, max_knee_deg, min_coverage_pct;
   } achieved[] = {
-      {false, 45, "left", 4.5, 3.8, 90},  // 4.25 % / 3.56°, 93.3 %
+      {false, 45, "left", 4.5, 3.8, 90},  // 4.25 % / 3.55°, 93.3 %
       {true, 45, "right", 5.9, 2.9, 92},  // 5.74 % / 2.71°, 95 %
       // Between the must-show's directions: 10° far knee, 30° near knee
       // (8.01 % / 2.65° before windows that fit together were merged).
-      {true, 10, "left", 3.8, 3.6, 92},   // 3.49 % / 3.39°, 96.7 %
+      {true, 10, "left", 3.7, 3.4, 92},   // 3.39 % / 3.15°, 96.7 %
       {true, 30, "right", 4.9, 2.8, 90},  // 4.57 % / 2.57°, 93.3 %
   };
   for (const auto& a : achieved) {
@@ -216,8 +216,9 @@ TEST(RunAccuracy, AchievedWhereTargetsAreMissed) {
 // kept joint offsets of 0.25 thighs (under the 0.3 bound), its plane 9 deg
 // off: 5.58 % / 4.34°. Solved alone it is now held to the untied bound
 // (SolveOptions::max_untied_joint_offset): 4.09 % / 2.26°. The far leg
-// misses the knee target there (3.96 % / 4.12°: its waist is hidden in most
-// frames and the pelvis prior does not follow the pelvis's rotation).
+// misses the knee target there (3.74 % / 3.45°; 4.12° before the kink
+// prior, RefineOptions::kink_sd): its waist is hidden in most frames and
+// the pelvis prior does not follow the pelvis's rotation.
 TEST(RunAccuracy, RecordedWalkLaterStretchNearLegMeetsTheTargets) {
   SynthOptions synth = testing::MocapScenario(20, kFrames);
   synth.mocap.start_s = 1.8;
@@ -229,7 +230,7 @@ TEST(RunAccuracy, RecordedWalkLaterStretchNearLegMeetsTheTargets) {
   EXPECT_LE(near->knee_rmse_deg, kRealKneeRmseDeg);
   EXPECT_GE(near->coverage_pct, 95.0);
   EXPECT_LE(far->pmpjpe_pct_thigh, kRealPmpjpePct);
-  EXPECT_LE(far->knee_rmse_deg, 4.5);  // achieved 4.12°
+  EXPECT_LE(far->knee_rmse_deg, 3.8);  // achieved 3.45°
 }
 
 // --thigh-length 0.44 on a clip whose true thigh is 0.44 m: metres.

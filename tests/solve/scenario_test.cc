@@ -212,26 +212,26 @@ TEST(SolverScenario, MocapWalkWithSkinMarkers) {
       // thigh lengths): 5.10 / 2.05, 5.34 / 4.65, 6.22 / 4.24.
       {0, true, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
        80},                                           // 4.13 / 1.72
-      {0, true, "left", kHardMaxPmpjpePct, 3.0, 80},  // 3.48 / 2.73
+      {0, true, "left", kHardMaxPmpjpePct, 3.0, 80},  // 3.47 / 2.73
       {20, true, "right", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
        80},                                            // 4.31 / 2.21
-      {20, true, "left", kHardMaxPmpjpePct, 2.8, 80},  // 3.53 / 2.57
+      {20, true, "left", kHardMaxPmpjpePct, 2.8, 80},  // 3.52 / 2.51
       {45, true, "right", 5.9, 3.5,
        80},  // 5.68 / 3.24 (2 windows: 5.25 / 3.11)
-      {45, true, "left", kHardMaxPmpjpePct, 3.2, 80},  // 4.64 / 2.92
+      {45, true, "left", kHardMaxPmpjpePct, 3.2, 80},  // 4.63 / 2.88
       // Waist at the hip joint centre: its offsets from the lateral knee
       // and ankle markers' planes exceed the bound, so it lost them (0 deg
       // right 4.31 deg before).
       {0, false, "right", 6.2, 7.4, 80},  // 5.89 / 7.08
       {0, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
-       80},                                // 3.28 / 2.12
+       80},                                // 3.15 / 1.59
       {20, false, "right", 6.7, 6.6, 80},  // 6.36 / 6.33
       {20, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
-       80},  // 3.32 / 1.49
+       80},  // 3.37 / 1.52
       {45, false, "right", 9.2, 9.7,
        80},  // 8.83 / 9.39 (3 windows: 7.79 / 6.71)
       {45, false, "left", kHardMaxPmpjpePct, kHardMaxKneeRmseDeg,
-       80},  // 4.79 / 2.44
+       80},  // 4.77 / 2.17
   };
   for (const MocapBound& b : bounds) {
     const ScenarioOutcome& o =

@@ -343,6 +343,44 @@ TEST(Solver, JointOffsetsBeyondTheBoundAreNotKept) {
   EXPECT_THROW(options.Check(), InputError);
 }
 
+// A knee marker 3 cm out of line with the waist and ankle markers (a
+// kink): the fit's kink is held towards the line by RefineOptions::kink_sd
+// (0.02 thighs, 9 mm), since far legs otherwise kept kinks of 2-3 cm that
+// the 3D knee angle reads as flexion; without the prior the data's kink is
+// kept. (One prior sd weighs as half a pixel of one residual, so well-
+// measured data still move it.)
+TEST(Solver, KneeOutOfLineIsHeldTowardsTheLine) {
+  testing::SyntheticLegOptions o;
+  o.frames = 40;
+  o.noise_px = 0.2;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  Tracks2D tracks = leg.tracks;
+  testing::TestRandom random(9);
+  for (int f = 0; f < o.frames; ++f) {
+    tracks.Find("right", "knee")->pixel[f] =
+        o.camera.PixelFromCamera(leg.knee[f] - 0.03 * leg.normal) +
+        o.noise_px * Eigen::Vector2d(random.Normal(), random.Normal());
+  }
+  auto kink = [&](const SolveOptions& options) -> double {
+    const SolveResult r = SolveTracks(tracks, o.camera, options);
+    const std::vector<double>& off = r.windows.at(0).joint_offsets;
+    if (off.size() != 2u) return NAN;
+    const double l1 = r.windows[0].link_lengths[0];
+    const double l2 = r.windows[0].link_lengths[1];
+    return std::abs(off[0] - l1 / (l1 + l2) * off[1]);  // metres
+  };
+  SolveOptions options = AllFrames();
+  options.known_thigh_length_m = o.thigh_m;
+  options.refine.kink_sd = 1e3;
+  const double free_kink = kink(options);
+  options.refine.kink_sd = 0.02;
+  const double held_kink = kink(options);
+  EXPECT_NEAR(free_kink, 0.03, 0.005);     // the data's kink
+  EXPECT_LT(held_kink, 0.85 * free_kink);  // measured: 2.2 against 3.0 cm
+  options.refine.kink_sd = 0.0;
+  EXPECT_THROW(options.Check(), InputError);
+}
+
 // The far leg's waist is never seen (placed by the pelvis prior) and its
 // knee is hidden in the clip's last frames while the leg straightens: the
 // knee's angle there is extrapolated from the frames before, not left to

@@ -32,6 +32,13 @@ struct RefineOptions {
   // of offset_sd first-link lengths.
   bool joint_offsets = false;
   double offset_sd = 0.15;  // first-link lengths, > 0
+  // ... and each middle joint's offset from the line between the first and
+  // the last joint's (a kink: the knee marker out of line with the hip and
+  // ankle markers, which the 3D knee angle reads as flexion) a prior of
+  // kink_sd first-link lengths (0.02: 9 mm on a 44 cm thigh, the lateral
+  // markers' geometry). Far legs otherwise kept kinks of 2-3 cm, +3-5 deg
+  // on the knee near extension.
+  double kink_sd = 0.02;  // first-link lengths, > 0
   // Throws InputError naming the bad field and value.
   void Check() const;
 };
