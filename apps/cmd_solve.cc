@@ -9,6 +9,7 @@
 #include "coplanar/core/progress.h"
 #include "coplanar/core/tracks.h"
 #include "coplanar/core/trajectories.h"
+#include "coplanar/pipeline/run.h"
 #include "coplanar/solve/solver.h"
 
 namespace coplanar::cli {
@@ -93,6 +94,11 @@ int RunSolve(int argc, char** argv) {
   parser.AddFlag("model-points", &model_points,
                  "report detected markers at the rigid model's points "
                  "instead of where their rays meet the plane");
+  bool keep_unanchored = false;
+  parser.AddFlag("keep-unanchored", &keep_unanchored,
+                 "keep model points in frames with fewer than two anchored "
+                 "joints (extrapolated predictions), as coplanar run does "
+                 "without it");
   parser.AddOption("fps", &fps, "frame rate when TRACKS.csv has no time_s");
   parser.AddFlag("quiet", &quiet, "no progress or warnings on stderr");
   if (!parser.Parse(argc, argv)) return kExitOk;
@@ -125,11 +131,29 @@ int RunSolve(int argc, char** argv) {
     ThrowInputError(tracks_path, e.what());
   }
 
+  // The same guard as coplanar run's: model points resting on a tracker's
+  // extrapolation alone become NaN.
+  AnchorOptions anchor;
+  anchor.enabled = !keep_unanchored;
+  std::vector<std::string> joints;
+  for (const auto& [a, b] : options.links) {
+    if (joints.empty()) joints.push_back(a);
+    joints.push_back(b);
+  }
+  const AnchorReport dropped =
+      DropUnanchoredModelPoints(tracks, joints, anchor, &result.trajectories);
+
   OutputDir out(out_dir);
   WritePlanesCsv(out.Stage("planes.csv"), result.windows);
   WriteTrajectoriesCsv(out.Stage("trajectories.csv"), result.trajectories);
   out.Commit();
   std::printf("%s", result.BriefReport().c_str());
+  if (dropped.dropped > 0) {
+    std::printf(
+        "%d model joint-frames with fewer than two anchored joints "
+        "left NaN (--keep-unanchored keeps them)\n",
+        dropped.dropped);
+  }
   std::printf("wrote %s and %s\n", out.Final("planes.csv").c_str(),
               out.Final("trajectories.csv").c_str());
   return kExitOk;

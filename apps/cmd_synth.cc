@@ -83,7 +83,8 @@ int RunSynth(int argc, char** argv) {
   p.AddOption("motion", &motion_file,
               "recorded motion (.trc or .c3d) instead of the parametric gait");
   p.AddOption("motion-start", &o.mocap.start_s,
-              "skip this much of the recording, seconds");
+              "skip this much of the recording, seconds (the clip is then "
+              "the longest stretch after it with every joint present)");
   p.AddOption("right-waist", &o.mocap.right_waist,
               "marker name for the right waist (default: the lateral hip, "
               "from the pelvis and medial knee markers)");

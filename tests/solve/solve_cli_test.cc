@@ -81,6 +81,37 @@ TEST(SolveCli, SolvesSyntheticTracksInAutoWindows) {
   }
 }
 
+// Frames where only the ankle is detected (waist and knee `predicted`, the
+// tracker's extrapolation): their model points are left NaN, as by
+// `coplanar run`, unless --keep-unanchored.
+TEST(SolveCli, ModelPointsOnExtrapolationsAloneAreLeftMissing) {
+  testing::TempDir dir("solve-anchor");
+  testing::SyntheticLegOptions o;
+  const testing::SyntheticLeg leg = testing::MakeSyntheticLeg(o);
+  Tracks2D tracks = leg.tracks;
+  for (const char* joint : {"waist", "knee"}) {
+    tracks.Find("right", joint)->status[10] = MarkerStatus::kPredicted;
+  }
+  WriteTracksCsv(dir / "tracks.csv", tracks);
+  o.camera.Save(dir / "camera.yml");
+  for (bool keep : {false, true}) {
+    const std::string out = dir / (keep ? "kept" : "guarded");
+    const auto run = testing::RunCoplanar(
+        "solve " + (dir / "tracks.csv") + " --camera " + (dir / "camera.yml") +
+        " --out " + out + " --window all" + (keep ? " --keep-unanchored" : ""));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const Trajectories3D t = ReadTrajectoriesCsv(out + "/trajectories.csv");
+    const JointTrajectory* waist = t.Find("right", "waist");
+    ASSERT_TRUE(waist);
+    EXPECT_EQ(waist->camera[10].allFinite(), keep);
+    EXPECT_EQ(waist->source[10],
+              keep ? PointSource::kModel : PointSource::kMissing);
+    EXPECT_EQ(waist->source[11], PointSource::kMeasured);
+    EXPECT_EQ(run.output.find("left NaN") != std::string::npos, !keep)
+        << run.output;
+  }
+}
+
 struct BadCase {
   std::string name;
   std::string tracks;  // CSV text ("" = the file is absent)
