@@ -183,9 +183,22 @@ struct MarkerTracker::Impl {
     const double now = MeanRadius(leg);
     const double l = leg.link[k] * (now > 0 && scale > 0 ? scale / now : 1.0);
     *lo = *hi = l;
-    if (leg.link_hi[k] > 0 && scale > 0) {
+    if (!(scale > 0)) return;
+    if (leg.link_hi[k] > 0) {
       *lo = std::min(*lo, leg.link_lo[k] * scale);
       *hi = std::max(*hi, leg.link_hi[k] * scale);
+      return;
+    }
+    // Never measured (its length borrowed from another leg): the lengths
+    // the other legs' link was seen at -- the legs swing in opposite phase,
+    // so a borrowed current length alone can be far from this leg's.
+    for (const Leg& o : legs) {
+      if (&o == &leg || o.link_hi.size() != leg.link_hi.size() ||
+          !(o.link_hi[k] > 0)) {
+        continue;
+      }
+      *lo = std::min(*lo, o.link_lo[k] * scale);
+      *hi = std::max(*hi, o.link_hi[k] * scale);
     }
   }
   // Whether `length` fits link k's range at `scale` within `tolerance`

@@ -39,9 +39,8 @@ struct ToyWalker {
   // direction, as x does), by `recede` per `speed` pixels: a foot in swing,
   // moving faster than the hip, recedes faster; one in stance not at all.
   bool depth_along_x = false;
-  // The near leg seen steeply (walking away at 60 deg): its shank swinging
-  // in depth shortens in the image by up to this fraction as the knee
-  // flexes.
+  // Legs seen steeply (walking away at 60 deg): a shank swinging in depth
+  // shortens in the image by up to this fraction as the knee flexes.
   double shank_foreshortening = 0.0;
   double Scale(int frame) const { return 1.0 / (1.0 + recede * frame); }
   double Radius(int frame) const { return radius * Scale(frame); }
@@ -63,8 +62,7 @@ struct ToyWalker {
     if (joint == 1) return knee;
     const double bend = 1 + std::sin(phase + 1.0);  // 0..2
     const double shank = thigh - 0.3 * bend;
-    const double ls =
-        l * (1 - (leg == 0 ? 0.5 * shank_foreshortening * bend : 0.0));
+    const double ls = l * (1 - 0.5 * shank_foreshortening * bend);
     return knee +
            ls * Eigen::Vector2d(oblique * std::sin(shank), std::cos(shank));
   }
@@ -213,11 +211,15 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
   ExpectAllDetectedExcept(out, w, 0, 1, hide_from, hide_to);
 }
 
-// A leg seen steeply (walking away at 60 deg, tests/pipeline): the shank's
+// Legs seen steeply (walking away at 60 deg, tests/pipeline): a shank's
 // image length changes by up to 5 % a frame, faster than the running link
 // length follows (it lagged by more than link_tolerance, and the ankle was
 // refused as a broken link in half the frames). A link measured in
-// consecutive frames is held to its last length instead.
+// consecutive frames is held to its last length instead. And a link never
+// measured yet (the second leg's ankle) is compared with the lengths the
+// other leg's link was seen at, not with its current length: the legs
+// swing in opposite phase, so here one shank is short while the other is
+// long, and the second leg's ankle was never acquired.
 TEST(Tracker, ShankShorteningFastInASteepViewStaysDetected) {
   ToyWalker w;
   w.shank_foreshortening = 0.5;
