@@ -63,6 +63,14 @@ void ArgParser::AddOption(const std::string& name, unsigned long long* value,
       {name, Kind::kUint64, value, help, std::to_string(*value), false});
 }
 
+void ArgParser::AddPositionalList(const std::string& name,
+                                  std::vector<std::string>* values,
+                                  const std::string& help) {
+  list_name_ = name;
+  list_help_ = help;
+  list_ = values;
+}
+
 ArgParser::Option* ArgParser::FindOption(const std::string& name) {
   for (Option& o : options_) {
     if (o.name == name) return &o;
@@ -141,11 +149,19 @@ bool ArgParser::Parse(int argc, char** argv) {
       Assign(*option, value);
       continue;
     }
+    if (next_positional >= positionals_.size() && list_) {
+      list_->push_back(arg);
+      continue;
+    }
     if (next_positional >= positionals_.size()) {
       throw InputError("unexpected argument '" + arg + "' (see coplanar " +
                        command_ + " --help)");
     }
     Assign(positionals_[next_positional++], arg);
+  }
+  if (list_ && list_->empty()) {
+    throw InputError("missing argument " + list_name_ + " (see coplanar " +
+                     command_ + " --help)");
   }
   for (const Option& p : positionals_) {
     if (p.required && !p.given) {
@@ -172,10 +188,12 @@ std::string ArgParser::Usage() const {
   for (const Option& p : positionals_) {
     s << (p.required ? " " : " [") << p.name << (p.required ? "" : "]");
   }
+  if (list_) s << " " << list_name_ << "...";
   s << " [options]\n\n" << description_ << "\n\n";
   for (const Option& p : positionals_) {
     s << "  " << p.name << "\n      " << p.help << "\n";
   }
+  if (list_) s << "  " << list_name_ << "...\n      " << list_help_ << "\n";
   s << "options:\n";
   for (const Option& o : options_) {
     s << "  --" << o.name;

@@ -32,6 +32,10 @@ class ArgParser {
 
   void AddPositional(const std::string& name, std::string* value,
                      const std::string& help, bool required = true);
+  // Every further positional argument (at least one), e.g. a list of files.
+  void AddPositionalList(const std::string& name,
+                         std::vector<std::string>* values,
+                         const std::string& help);
   void AddFlag(const std::string& name, bool* value, const std::string& help);
   void AddOption(const std::string& name, std::string* value,
                  const std::string& help);
@@ -65,6 +69,8 @@ class ArgParser {
   std::string description_;
   std::vector<Option> options_;
   std::vector<Option> positionals_;
+  std::string list_name_, list_help_;
+  std::vector<std::string>* list_ = nullptr;
 };
 
 }  // namespace coplanar::cli
