@@ -12,6 +12,7 @@
 #include "coplanar/core/output_dir.h"
 #include "coplanar/core/progress.h"
 #include "coplanar/io/trc.h"
+#include "coplanar/pipeline/encode_queue.h"
 #include "coplanar/version.h"
 #include "coplanar/video/video_reader.h"
 
@@ -383,16 +384,21 @@ RunResult Run(const RunOptions& options) {
     // yuv420p needs an even size: an odd video gets its last row/column
     // cropped in the overlay.
     const int w = reader.width() & ~1, h = reader.height() & ~1;
-    VideoWriter writer(stage("overlay.mp4"), w, h, fps, options.video);
+    // Each video encodes on its own thread while this one decodes and draws
+    // the next frame (both cores busy; the same frames in the same order).
+    EncodeQueue writer(std::make_unique<VideoWriter>(stage("overlay.mp4"), w,
+                                                     h, fps, options.video));
     std::unique_ptr<AnimationRenderer> animation;
-    std::unique_ptr<VideoWriter> animation_writer;
+    std::unique_ptr<EncodeQueue> animation_writer;
     std::map<int, int> traj_row;
     if (options.write_animation) {
       animation = std::make_unique<AnimationRenderer>(
           trajectories, result.markers, options.animation);
-      animation_writer = std::make_unique<VideoWriter>(
-          stage("animation.mp4"), options.animation.width,
-          options.animation.height, fps, options.video);
+      animation_writer = std::make_unique<EncodeQueue>(
+          std::make_unique<VideoWriter>(stage("animation.mp4"),
+                                        options.animation.width,
+                                        options.animation.height, fps,
+                                        options.video));
       for (int i = 0; i < trajectories.num_frames(); ++i) {
         traj_row[trajectories.frame[i]] = i;
       }
@@ -403,13 +409,14 @@ RunResult Run(const RunOptions& options) {
     while (reader.Read(&frame)) {
       renderer.Draw(frame.index, &frame.bgr);
       if (frame.bgr.cols != w || frame.bgr.rows != h) {
-        writer.Write(frame.bgr(cv::Rect(0, 0, w, h)).clone());
+        writer.Push(frame.bgr(cv::Rect(0, 0, w, h)).clone());
       } else {
-        writer.Write(frame.bgr);
+        writer.Push(frame.bgr);
+        frame.bgr = cv::Mat();  // the queue owns that buffer now
       }
       if (animation) {
         auto it = traj_row.find(frame.index);
-        animation_writer->Write(
+        animation_writer->Push(
             animation->Render(it == traj_row.end() ? -1 : it->second));
       }
       progress.Update(++n);
