@@ -17,7 +17,9 @@ int RunProbe(int argc, char** argv) {
   p.AddPositional("VIDEO", &path, "video file");
   p.AddFlag("count", &count, "decode every frame and count them (exact)");
   if (!p.Parse(argc, argv)) return kExitOk;
-  VideoReader reader(path);
+  VideoReaderOptions options;
+  options.allow_truncated = true;  // probe reports a cut file (a warning)
+  VideoReader reader(path, options);
   long frames = reader.frame_count();
   double last_time = 0;
   if (count) {

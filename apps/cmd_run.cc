@@ -53,6 +53,9 @@ int RunRun(int argc, char** argv) {
                    "animation.mp4: view turned about the vertical, degrees");
   parser.AddOption("view-elevation", &o.animation.elevation_deg,
                    "animation.mp4: view tilted down, degrees");
+  parser.AddFlag("allow-truncated", &o.allow_truncated,
+                 "read a video that ends before its container's frame count "
+                 "(a cut or damaged file) with a warning instead of an error");
   parser.AddFlag("quiet", &quiet, "no progress on stderr (errors still)");
   if (!parser.Parse(argc, argv)) return kExitOk;
   SetQuiet(quiet);

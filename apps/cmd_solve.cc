@@ -142,8 +142,9 @@ int RunSolve(int argc, char** argv) {
   }
   const AnchorReport dropped =
       DropUnanchoredModelPoints(tracks, joints, anchor, &result.trajectories);
+  CheckReconstructedSomething(result, tracks_path);
 
-  OutputDir out(out_dir);
+  OutputDir out(out_dir, {tracks_path, camera_path});
   WritePlanesCsv(out.Stage("planes.csv"), result.windows);
   WriteTrajectoriesCsv(out.Stage("trajectories.csv"), result.trajectories);
   out.Commit();

@@ -50,6 +50,9 @@ int RunTrack(int argc, char** argv) {
   p.AddFlag("flag-only", &flag_only,
             "keep the markers of implausible frames (only flag them)");
   p.AddOption("threads", &o.decode_threads, "decoder threads; 0 = automatic");
+  p.AddFlag("allow-truncated", &o.allow_truncated,
+            "read a video that ends before its container's frame count "
+            "(a cut or damaged file) with a warning instead of an error");
   p.AddFlag("quiet", &quiet, "no progress output");
   if (!p.Parse(argc, argv)) return kExitOk;
   SetQuiet(quiet);
@@ -63,17 +66,12 @@ int RunTrack(int argc, char** argv) {
   o.progress = !quiet;
   o.Check();
 
-  OutputDir dir(out);
+  OutputDir dir(out, {video, markers_file});
   const TrackVideoResult r = TrackVideo(video, o);
   WriteTracksCsv(dir.Stage("tracks2d.csv"), r.tracks);
   o.markers.Save(dir.Stage("markers.yml"));
   const std::string report = r.report.ToString();
-  if (FILE* f = std::fopen(dir.Stage("track_report.txt").c_str(), "w")) {
-    std::fputs(report.c_str(), f);
-    std::fclose(f);
-  } else {
-    ThrowInputError(dir.Stage("track_report.txt"), "cannot write file");
-  }
+  WriteTextFile(dir.Stage("track_report.txt"), report);
   dir.Commit();
   if (!quiet) std::fputs(report.c_str(), stderr);
   Info("track: wrote " + dir.Final("tracks2d.csv"));

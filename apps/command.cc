@@ -1,10 +1,13 @@
 #include "command.h"
 
+#include <cctype>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
@@ -47,14 +50,148 @@ void ArgParser::AddOption(const std::string& name, std::string* value,
 
 void ArgParser::AddOption(const std::string& name, int* value,
                           const std::string& help) {
-  options_.push_back(
-      {name, Kind::kInt, value, help, std::to_string(*value), false});
+  AddNumber({name, Kind::kInt, value, help, std::to_string(*value), false});
 }
 
 void ArgParser::AddOption(const std::string& name, double* value,
                           const std::string& help) {
-  options_.push_back(
-      {name, Kind::kDouble, value, help, CsvNumber(*value, 6), false});
+  AddNumber({name, Kind::kDouble, value, help, CsvNumber(*value, 6), false});
+}
+
+void ArgParser::AddNumber(Option option) {
+  for (const auto& [flag, bounds] : FlagBounds()) {
+    if (flag == option.name) {
+      option.bounded = true;
+      option.bounds = bounds;
+    }
+  }
+  options_.push_back(std::move(option));
+}
+
+void ArgParser::Bound(const std::string& name, const Bounds& bounds) {
+  Option* option = FindOption(name);
+  if (!option) throw std::logic_error("Bound(): no option --" + name);
+  option->bounded = true;
+  option->bounds = bounds;
+}
+
+std::string WithFlagNames(const std::string& message) {
+  static const std::vector<std::pair<std::string, std::string>> flags = {
+      {"SolveOptions.links", "--links"},
+      {"SolveOptions.known_thigh_length_m", "--thigh-length"},
+      {"SolveOptions.max_fill_frames", "--fill-frames"},
+      {"SolveOptions.max_joint_offset", "--max-joint-offset"},
+      {"SolveOptions.max_untied_joint_offset", "--max-untied-joint-offset"},
+      {"SolveOptions.pelvis_axis_weight", "--pelvis-axis-weight"},
+      {"SolveOptions.pelvis_sd_thigh", "--pelvis-sd"},
+      {"SolveOptions.model", "--model"},
+      {"WindowOptions.min_frames", "--window-min"},
+      {"WindowOptions.max_frames", "--window-max"},
+      {"WindowOptions.threshold_px", "--window-threshold"},
+      {"WindowOptions.overlap_frames", "--window-overlap"},
+      {"GeneticOptions.population_size", "--ga-population"},
+      {"GeneticOptions.max_generations", "--ga-generations"},
+      {"GeneticOptions.bits_per_gene", "--ga-bits"},
+      {"GeneticOptions.gene_ranges", "--ga-range"},
+      {"TrackerOptions.max_predicted_frames", "--max-predicted"},
+      {"TrackerOptions.gate_leg_fraction", "--gate"},
+      {"TrackerOptions.link_tolerance", "--link-tolerance"},
+      {"TrackerOptions.returning_cover_score", "--returning-cover-score"},
+      {"DetectOptions.min_circularity", "--min-circularity"},
+      {"DetectOptions.max_asymmetry", "--max-asymmetry"},
+      {"DetectOptions.max_edge_deficit_px", "--max-edge-deficit"},
+      {"TrackVideoOptions.decode_threads", "--threads"},
+  };
+  std::string text = message;
+  for (const auto& [field, flag] : flags) {
+    for (size_t at = text.find(field); at != std::string::npos;
+         at = text.find(field, at + flag.size())) {
+      const size_t end = at + field.size();
+      // Whole names only (min_frames, not min_frames_extra).
+      if (end < text.size() &&
+          (std::isalnum(static_cast<unsigned char>(text[end])) ||
+           text[end] == '_')) {
+        continue;
+      }
+      text.replace(at, field.size(), flag);
+    }
+  }
+  return text;
+}
+
+const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds() {
+  using B = ArgParser::Bounds;
+  constexpr double kDeg = 360, kHuge = 1e6;
+  // Upper limits keep memory and time sane (a GA population of 2e9 asked
+  // for 18.7 GB) and lengths physical; they are wide, not tuned.
+  static const std::vector<std::pair<std::string, B>> bounds = {
+      // solver
+      {"ga-population", {4, 100000}},
+      {"ga-generations", {1, 100000}},
+      {"ga-bits", {1, 30}},
+      {"ga-range", {0, 1000, true}},
+      {"window-min", {2, 100000}},
+      {"window-max", {2, 10000000, false, true}},
+      {"window-threshold", {0, 10000, true}},
+      {"window-overlap", {0, 100000}},
+      {"fill-frames", {0, 100000}},
+      {"pelvis-sd", {0, 100, true}},
+      {"pelvis-axis-weight", {0, 1}},
+      {"max-joint-offset", {0, 10}},
+      {"max-untied-joint-offset", {0, 10}},
+      // camera and lengths (metres, pixels, degrees)
+      {"thigh-length", {0.01, 10, false, true}},
+      {"shank-length", {0.01, 10}},
+      {"hip-width", {0.01, 10}},
+      {"focal-px", {1, kHuge, false, true}},
+      {"focal", {1, kHuge, false, true}},
+      {"hfov", {0.5, 175}},
+      {"principal-x", {-kHuge, kHuge}},
+      {"principal-y", {-kHuge, kHuge}},
+      {"k1", {-100, 100}},
+      {"fps", {0, 10000, true, true}},
+      // tracking
+      {"max-predicted", {0, 100000}},
+      {"gate", {0, 100, true}},
+      {"link-tolerance", {0, 10, true}},
+      {"min-circularity", {0, 1}},
+      {"max-asymmetry", {-1, 100}},
+      {"max-edge-deficit", {-1, 10000}},
+      {"returning-cover-score", {0, 1000}},
+      {"threads", {0, 256}},
+      // rendering
+      {"view-azimuth", {-kDeg, kDeg}},
+      {"view-elevation", {-90, 90}},
+      // synth
+      {"width", {2, 16384}},
+      {"height", {2, 16384}},
+      {"frames", {1, 1000000}},
+      {"duration", {0, 36000}},
+      {"crf", {0, 51}},
+      {"camera-height", {-100, 100}},
+      {"camera-pitch", {-90, 90}},
+      {"direction", {-kDeg, kDeg}},
+      {"distance", {0, 1000, true}},
+      {"lateral-offset", {-1000, 1000}},
+      {"cadence", {0, 400, true}},
+      {"speed", {0, 20}},
+      {"stride", {0, 10}},
+      {"hip-range", {0, 180}},
+      {"knee-peak", {0, 180}},
+      {"pelvis-rotation", {-90, 90}},
+      {"pelvis-obliquity", {-90, 90}},
+      {"hip-adduction", {-90, 90}},
+      {"phase", {-kHuge, kHuge}},
+      {"motion-start", {0, kHuge}},
+      {"marker-radius", {0, 1, true}},
+      {"noise", {0, 255}},
+      {"blur", {0, 100}},
+      {"brightness", {0, 10}},
+      {"light-gradient", {-10, 10}},
+      {"flicker", {0, 1}},
+      {"texture", {0, 100}},
+  };
+  return bounds;
 }
 
 void ArgParser::AddOption(const std::string& name, unsigned long long* value,
@@ -78,10 +215,28 @@ ArgParser::Option* ArgParser::FindOption(const std::string& name) {
   return nullptr;
 }
 
+// The user's text for a message: a 309-digit number is cut short.
+std::string Quoted(const std::string& text) {
+  return "'" + (text.size() > 40 ? text.substr(0, 37) + "..." : text) + "'";
+}
+
 void ArgParser::Assign(Option& option, const std::string& text) {
   const std::string flag = "--" + option.name;
   auto fail = [&](const std::string& what) {
-    throw InputError(flag + ": '" + text + "' is not " + what);
+    throw InputError(flag + ": " + Quoted(text) + " is not " + what);
+  };
+  auto check_bounds = [&](double v) {
+    if (!option.bounded) return;
+    const Bounds& b = option.bounds;
+    if (b.zero_ok && v == 0) return;
+    const bool low = b.min_open ? !(v > b.min) : !(v >= b.min);
+    if (low || !(v <= b.max)) {
+      throw InputError(flag + ": " + Quoted(text) + " is out of range (" +
+                       (b.min_open ? "> " + CsvNumber(b.min, 6) + " and <= "
+                                   : CsvNumber(b.min, 6) + " .. ") +
+                       CsvNumber(b.max, 6) + (b.zero_ok ? ", or 0" : "") +
+                       ")");
+    }
   };
   char* end = nullptr;
   errno = 0;
@@ -94,7 +249,12 @@ void ArgParser::Assign(Option& option, const std::string& text) {
       break;
     case Kind::kInt: {
       long v = std::strtol(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || errno) fail("an integer");
+      if (text.empty() || *end != '\0' || errno || v < INT_MIN ||
+          v > INT_MAX) {
+        fail("an integer (" + std::to_string(INT_MIN) + " .. " +
+             std::to_string(INT_MAX) + ")");
+      }
+      check_bounds(static_cast<double>(v));
       *static_cast<int*>(option.value) = static_cast<int>(v);
       break;
     }
@@ -107,7 +267,10 @@ void ArgParser::Assign(Option& option, const std::string& text) {
     }
     case Kind::kDouble: {
       double v = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0' || !std::isfinite(v)) fail("a number");
+      if (text.empty() || *end != '\0' || !std::isfinite(v)) {
+        fail("a finite number");
+      }
+      check_bounds(v);
       *static_cast<double*>(option.value) = v;
       break;
     }

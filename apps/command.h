@@ -45,6 +45,16 @@ class ArgParser {
   void AddOption(const std::string& name, unsigned long long* value,
                  const std::string& help);
 
+  // Sane bounds of a numeric option (docs/reliability.md): a given value
+  // outside them is an InputError naming the flag. Options named in
+  // FlagBounds() get theirs when added; this sets or replaces them.
+  struct Bounds {
+    double min, max;
+    bool min_open = false;  // min itself is not allowed
+    bool zero_ok = false;   // 0 (the option's "unset") is allowed too
+  };
+  void Bound(const std::string& name, const Bounds& bounds);
+
   // argv[0] is the subcommand name. Returns false when --help was printed
   // (the command then returns 0).
   bool Parse(int argc, char** argv);
@@ -62,9 +72,12 @@ class ArgParser {
     std::string default_text;
     bool required = false;
     bool given = false;
+    bool bounded = false;
+    Bounds bounds{0, 0};
   };
   void Assign(Option& option, const std::string& text);
   Option* FindOption(const std::string& name);
+  void AddNumber(Option option);
   std::string command_;
   std::string description_;
   std::vector<Option> options_;
@@ -72,5 +85,14 @@ class ArgParser {
   std::string list_name_, list_help_;
   std::vector<std::string>* list_ = nullptr;
 };
+
+// `message` with the options' field names the CLI sets from flags
+// ("WindowOptions.min_frames = 1: ...") replaced by the flags
+// ("--window-min = 1: ..."): a user knows the flag, not the struct.
+std::string WithFlagNames(const std::string& message);
+
+// The bounds of every numeric flag, by flag name (the same name means the
+// same quantity in every command).
+const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds();
 
 }  // namespace coplanar::cli

@@ -49,12 +49,21 @@ int main(int argc, char** argv) {
     std::printf("coplanar %s\n", COPLANAR_VERSION);
     return coplanar::kExitOk;
   }
+  coplanar::InstallInterruptHandlers();
   for (const auto& c : coplanar::cli::Commands()) {
     if (c.name != name) continue;
     try {
       return c.run(argc - 1, argv + 1);
+    } catch (const coplanar::Interrupted& e) {
+      // Unwinding removed the staging folder and temporaries.
+      std::fprintf(stderr,
+                   "coplanar %s: %s: stopped, nothing written (a previous "
+                   "result is unchanged)\n",
+                   name.c_str(), e.what());
+      return coplanar::ExitCodeOf(e);
     } catch (const coplanar::InputError& e) {
-      std::fprintf(stderr, "coplanar %s: error: %s\n", name.c_str(), e.what());
+      std::fprintf(stderr, "coplanar %s: error: %s\n", name.c_str(),
+                   coplanar::cli::WithFlagNames(e.what()).c_str());
       return coplanar::kExitBadInput;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "coplanar %s: internal error: %s\n", name.c_str(),

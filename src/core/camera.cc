@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "coplanar/core/error.h"
+#include "coplanar/core/lens_check.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 
@@ -79,13 +81,14 @@ Camera Camera::Load(const std::string& path) {
 }
 
 void Camera::Save(const std::string& path) const {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
-  if (!fs.isOpened()) ThrowInputError(path, "cannot write camera file");
+  // In memory, then one checked write (FileStorage reports no write error).
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   cv::Mat K = (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
   cv::Mat dist(1, 5, CV_64F);
   for (int i = 0; i < 5; ++i) dist.at<double>(0, i) = distortion[i];
   fs << "image_width" << width << "image_height" << height;
   fs << "camera_matrix" << K << "distortion_coefficients" << dist;
+  WriteTextFile(path, fs.releaseAndGetString());
 }
 
 void Camera::Check(const std::string& what) const {
@@ -104,6 +107,7 @@ void Camera::Check(const std::string& what) const {
     if (!std::isfinite(d)) fail("distortion coefficient is not finite");
   }
   if (width < 0 || height < 0) fail("image size must be >= 0");
+  CheckDistortionMonotonic(*this, what);
 }
 
 bool Camera::HasDistortion() const {

@@ -1,12 +1,31 @@
 #include "coplanar/core/csv.h"
 
+#include <cerrno>
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <limits>
 
 #include "coplanar/core/error.h"
 
 namespace coplanar {
+
+std::string Shown(const std::string& text) {
+  constexpr size_t kMax = 40;
+  std::string shown;
+  for (char c : text.substr(0, kMax)) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", u);
+      shown += hex;
+    } else {
+      shown += c;
+    }
+  }
+  if (text.size() > kMax) shown += "...";
+  return "'" + shown + "'";
+}
 
 std::vector<std::string> SplitCsvLine(const std::string& line) {
   std::vector<std::string> fields;
@@ -33,6 +52,10 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 CsvReader::CsvReader(const std::string& path,
                      const std::vector<std::string>& required_columns)
     : path_(path), in_(path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    ThrowInputError(path, "is a folder, not a CSV file");
+  }
   if (!in_) ThrowInputError(path, "cannot open file");
   std::string header;
   while (std::getline(in_, header)) {
@@ -41,6 +64,9 @@ CsvReader::CsvReader(const std::string& path,
     header.clear();
   }
   if (header.empty()) ThrowInputError(path, "file is empty (no CSV header)");
+  // A UTF-8 byte-order mark (spreadsheets write one) is not part of the
+  // first column's name.
+  if (header.compare(0, 3, "\xEF\xBB\xBF") == 0) header.erase(0, 3);
   std::vector<std::string> names = SplitCsvLine(header);
   for (size_t i = 0; i < names.size(); ++i) columns_[names[i]] = i;
   for (const std::string& name : required_columns) {
@@ -94,7 +120,7 @@ double CsvReader::Number(const std::string& column) const {
   char* end = nullptr;
   double value = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || *end != '\0') {
-    Fail("column '" + column + "': '" + text + "' is not a number");
+    Fail("column '" + column + "': " + Shown(text) + " is not a number");
   }
   return value;
 }
@@ -102,8 +128,8 @@ double CsvReader::Number(const std::string& column) const {
 double CsvReader::FiniteNumber(const std::string& column) const {
   double value = Number(column);
   if (!std::isfinite(value)) {
-    Fail("column '" + column + "' is '" + Text(column) +
-         "', a finite number is required");
+    Fail("column '" + column + "' is " + Shown(Text(column)) +
+         ", a finite number is required");
   }
   return value;
 }
@@ -111,9 +137,16 @@ double CsvReader::FiniteNumber(const std::string& column) const {
 int CsvReader::Integer(const std::string& column) const {
   const std::string& text = Text(column);
   char* end = nullptr;
-  long value = std::strtol(text.c_str(), &end, 10);
+  errno = 0;
+  const long value = std::strtol(text.c_str(), &end, 10);
   if (text.empty() || *end != '\0') {
-    Fail("column '" + column + "': '" + text + "' is not an integer");
+    Fail("column '" + column + "': " + Shown(text) + " is not an integer");
+  }
+  // Out of int's range: refused, never wrapped (2^32 + n is not n).
+  if (errno == ERANGE || value < std::numeric_limits<int>::min() ||
+      value > std::numeric_limits<int>::max()) {
+    Fail("column '" + column + "': " + Shown(text) +
+         " is out of range (|n| < 2^31)");
   }
   return static_cast<int>(value);
 }

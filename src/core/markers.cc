@@ -1,8 +1,12 @@
 #include "coplanar/core/markers.h"
 
+#include <cmath>
 #include <opencv2/core.hpp>
+#include <set>
 
+#include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 
@@ -39,8 +43,30 @@ MarkerSet MarkerSet::Load(const std::string& path) {
     ThrowInputError(path, "not an OpenCV FileStorage YAML marker-set file");
   }
   MarkerSet set;
-  if (!fs["min_radius_px"].empty()) set.min_radius_px = fs["min_radius_px"];
-  if (!fs["max_radius_px"].empty()) set.max_radius_px = fs["max_radius_px"];
+  // Numbers read as doubles and range-checked before any cast to int (a
+  // cast of .Inf or 1e300 is undefined).
+  auto number = [&](const cv::FileNode& n, const std::string& what) {
+    if (!n.isReal() && !n.isInt()) {
+      ThrowInputError(path, what + " is not a number");
+    }
+    return static_cast<double>(n.real());
+  };
+  auto integer = [&](const cv::FileNode& n, const std::string& what, int lo,
+                     int hi) {
+    const double v = number(n, what);
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+      ThrowInputError(path, what + " = " + std::to_string(v) +
+                                ": need an integer in " + std::to_string(lo) +
+                                " .. " + std::to_string(hi));
+    }
+    return static_cast<int>(v);
+  };
+  if (!fs["min_radius_px"].empty()) {
+    set.min_radius_px = number(fs["min_radius_px"], "min_radius_px");
+  }
+  if (!fs["max_radius_px"].empty()) {
+    set.max_radius_px = number(fs["max_radius_px"], "max_radius_px");
+  }
   cv::FileNode legs = fs["legs"];
   if (legs.empty() || !legs.isSeq()) {
     ThrowInputError(path, "no 'legs' list");
@@ -54,6 +80,9 @@ MarkerSet MarkerSet::Load(const std::string& path) {
       ThrowInputError(path, "leg '" + leg.name + "' has no 'joints' list");
     }
     for (const cv::FileNode& j : joints) {
+      if (!j.isString()) {
+        ThrowInputError(path, "leg '" + leg.name + "': a joint is not a name");
+      }
       leg.joints.push_back(static_cast<std::string>(j));
     }
     cv::FileNode hsv = node["hsv"];
@@ -62,14 +91,19 @@ MarkerSet MarkerSet::Load(const std::string& path) {
                                 "': 'hsv' must be [hue_min, hue_max, "
                                 "sat_min, sat_max, val_min, val_max]");
     }
-    leg.colour = {static_cast<int>(hsv[0]), static_cast<int>(hsv[1]),
-                  static_cast<int>(hsv[2]), static_cast<int>(hsv[3]),
-                  static_cast<int>(hsv[4]), static_cast<int>(hsv[5])};
+    const std::string hsv_what = "leg '" + leg.name + "': hsv";
+    leg.colour = {integer(hsv[0], hsv_what + " hue_min", 0, 180),
+                  integer(hsv[1], hsv_what + " hue_max", 0, 180),
+                  integer(hsv[2], hsv_what + " sat_min", 0, 255),
+                  integer(hsv[3], hsv_what + " sat_max", 0, 255),
+                  integer(hsv[4], hsv_what + " val_min", 0, 255),
+                  integer(hsv[5], hsv_what + " val_max", 0, 255)};
     cv::FileNode paint = node["paint_bgr"];
     if (!paint.empty() && paint.isSeq() && paint.size() == 3) {
-      leg.paint_b = static_cast<int>(paint[0]);
-      leg.paint_g = static_cast<int>(paint[1]);
-      leg.paint_r = static_cast<int>(paint[2]);
+      const std::string what = "leg '" + leg.name + "': paint_bgr";
+      leg.paint_b = integer(paint[0], what, 0, 255);
+      leg.paint_g = integer(paint[1], what, 0, 255);
+      leg.paint_r = integer(paint[2], what, 0, 255);
     }
     set.legs.push_back(leg);
   }
@@ -78,8 +112,9 @@ MarkerSet MarkerSet::Load(const std::string& path) {
 }
 
 void MarkerSet::Save(const std::string& path) const {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
-  if (!fs.isOpened()) ThrowInputError(path, "cannot write marker-set file");
+  // Into memory, then one checked write (FileStorage reports no write
+  // error: a full disk would leave an empty file).
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "min_radius_px" << min_radius_px << "max_radius_px" << max_radius_px;
   fs << "legs" << "[";
   for (const LegMarkers& leg : legs) {
@@ -92,19 +127,38 @@ void MarkerSet::Save(const std::string& path) const {
        << "]" << "}";
   }
   fs << "]";
+  WriteTextFile(path, fs.releaseAndGetString());
 }
 
 void MarkerSet::Check(const std::string& what) const {
   if (legs.empty()) ThrowInputError(what, "marker set has no legs");
-  if (!(min_radius_px > 0) || !(max_radius_px >= min_radius_px)) {
-    ThrowInputError(what, "need 0 < min_radius_px <= max_radius_px");
+  // Radii finite and within a frame (16384 px, the largest video size).
+  if (!(min_radius_px > 0) || !(max_radius_px >= min_radius_px) ||
+      !(max_radius_px <= 16384)) {
+    ThrowInputError(what, "need 0 < min_radius_px <= max_radius_px <= 16384 "
+                          "(got " + CsvNumber(min_radius_px) + ", " +
+                          CsvNumber(max_radius_px, 6) + ")");
   }
+  std::set<std::string> names;
   for (const LegMarkers& leg : legs) {
+    if (leg.name.empty()) ThrowInputError(what, "a leg has no name");
+    if (!names.insert(leg.name).second) {
+      ThrowInputError(what, "two legs are named '" + leg.name + "'");
+    }
     if (leg.joints.size() < 2) {
       ThrowInputError(what, "leg '" + leg.name + "' needs >= 2 joints");
     }
+    std::set<std::string> joints;
+    for (const std::string& j : leg.joints) {
+      if (j.empty()) ThrowInputError(what, "leg '" + leg.name + "': a joint has no name");
+      if (!joints.insert(j).second) {
+        ThrowInputError(what,
+                        "leg '" + leg.name + "' has two joints named '" + j + "'");
+      }
+    }
     const HsvRange& c = leg.colour;
-    if (c.hue_min < 0 || c.hue_max > 180 || c.saturation_min < 0 ||
+    if (c.hue_min < 0 || c.hue_min > 180 || c.hue_max < 0 ||
+        c.hue_max > 180 || c.saturation_min < 0 ||
         c.saturation_max > 255 || c.value_min < 0 || c.value_max > 255 ||
         c.saturation_min > c.saturation_max || c.value_min > c.value_max) {
       ThrowInputError(what, "leg '" + leg.name + "': HSV range out of bounds");

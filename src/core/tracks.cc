@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/core/tracks.h"
 
 #include <cmath>
@@ -108,7 +109,8 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
         csv.Fail(e.what());
       }
       if (row.status != MarkerStatus::kLost && !finite) {
-        csv.Fail("u,v are NaN but status is '" + csv.Text("status") + "'");
+        csv.Fail("u,v (" + Shown(csv.Text("u")) + ", " + Shown(csv.Text("v")) +
+                 ") are not finite but status is '" + csv.Text("status") + "'");
       }
     } else {
       row.status = finite ? MarkerStatus::kDetected : MarkerStatus::kLost;
@@ -136,8 +138,7 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
 }
 
 void WriteTracksCsv(const std::string& path, const Tracks2D& tracks) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "frame,time_s,leg,joint,u,v,status\n";
   for (int i = 0; i < tracks.num_frames(); ++i) {
     for (const MarkerTrack& m : tracks.markers) {
@@ -147,7 +148,7 @@ void WriteTracksCsv(const std::string& path, const Tracks2D& tracks) {
           << '\n';
     }
   }
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 }  // namespace coplanar

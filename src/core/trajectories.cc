@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/core/trajectories.h"
 
 #include <cmath>
@@ -60,8 +61,7 @@ std::vector<std::string> Trajectories3D::Legs() const {
 }
 
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "frame,time_s,leg,joint,x,y,z,window,source\n";
   for (int i = 0; i < t.num_frames(); ++i) {
     for (const auto& j : t.joints) {
@@ -72,7 +72,7 @@ void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
           << j.window[i] << ',' << ToString(j.source[i]) << '\n';
     }
   }
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 Trajectories3D ReadTrajectoriesCsv(const std::string& path) {

@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/io/angles.h"
 
 #include <Eigen/Geometry>
@@ -77,8 +78,7 @@ AnglesResult ComputeAngles(const Trajectories3D& t,
 }
 
 void WriteAnglesCsv(const std::string& path, const AnglesResult& angles) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "frame,time_s,leg,knee_flexion_deg,source\n";
   for (size_t i = 0; i < angles.frame.size(); ++i) {
     for (const LegAngles& l : angles.legs) {
@@ -87,7 +87,7 @@ void WriteAnglesCsv(const std::string& path, const AnglesResult& angles) {
           << ToString(l.source[i]) << '\n';
     }
   }
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 }  // namespace coplanar

@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/io/json.h"
 
 #include <cmath>
@@ -61,9 +62,39 @@ size_t Json::size() const {
   return 0;
 }
 
+namespace {
+// Length of the valid UTF-8 sequence at text[i] (0 when invalid): JSON must
+// be UTF-8, and a path may hold any bytes.
+size_t Utf8Length(const std::string& text, size_t i) {
+  const unsigned char c = text[i];
+  size_t n = c >= 0xF0 && c <= 0xF4 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+  if (c >= 0xF5 || i + n > text.size()) return 0;
+  for (size_t k = 1; k < n; ++k) {
+    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
+  }
+  const unsigned char c1 = n > 1 ? text[i + 1] : 0;
+  if ((c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 > 0x9F) ||
+      (c == 0xF0 && c1 < 0x90) || (c == 0xF4 && c1 > 0x8F)) {
+    return 0;  // overlong, surrogate or beyond U+10FFFF
+  }
+  return n;
+}
+}  // namespace
+
 std::string JsonQuote(const std::string& text) {
   std::string out = "\"";
-  for (unsigned char c : text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = text[i];
+    if (c >= 0x80) {
+      const size_t n = Utf8Length(text, i);
+      if (n == 0) {
+        out += "\\ufffd";  // not UTF-8: the replacement character
+      } else {
+        out.append(text, i, n);
+        i += n - 1;
+      }
+      continue;
+    }
     switch (c) {
       case '"':
         out += "\\\"";
@@ -334,10 +365,9 @@ Json Json::Parse(const std::string& text) {
 }
 
 void WriteJsonFile(const std::string& path, const Json& value) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << value.Dump(2) << '\n';
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 }  // namespace coplanar

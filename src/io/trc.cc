@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/io/trc.h"
 
 #include <cctype>
@@ -53,8 +54,7 @@ double RateFromTimes(const std::vector<double>& t) {
 
 void WriteTrc(const std::string& path, const Trajectories3D& t,
               const TrcOptions& options) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   double rate = options.rate_hz > 0 ? options.rate_hz : RateFromTimes(t.time_s);
   if (!(rate > 0)) rate = 1.0;  // one frame or no time: a harmless default
   const int n_markers = static_cast<int>(t.joints.size());
@@ -87,7 +87,7 @@ void WriteTrc(const std::string& path, const Trajectories3D& t,
     }
     out << '\n';
   }
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 namespace {

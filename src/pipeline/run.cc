@@ -131,6 +131,31 @@ Json WindowsJson(const std::vector<WindowSolution>& windows) {
 
 }  // namespace
 
+void CheckReconstructedSomething(const SolveResult& result,
+                                 const std::string& input) {
+  const Trajectories3D& t = result.trajectories;
+  for (const JointTrajectory& j : t.joints) {
+    for (const Eigen::Vector3d& p : j.camera) {
+      if (p.allFinite()) return;
+    }
+  }
+  int degenerate = 0;
+  for (const WindowSolution& w : result.windows) {
+    degenerate += !std::isfinite(w.d) || !w.normal.allFinite();
+  }
+  std::string why;
+  if (result.windows.empty()) {
+    why = "the solver found no window with enough frames";
+  } else if (degenerate == static_cast<int>(result.windows.size())) {
+    why = "every window's plane is degenerate (markers on one pixel, or no "
+          "motion)";
+  } else {
+    why = "every 3D point is missing or not finite (" +
+          std::to_string(result.windows.size()) + " windows)";
+  }
+  ThrowInputError(input, "nothing reconstructed: " + why);
+}
+
 void RunOptions::Check() const {
   if (video_path.empty()) throw InputError("missing input video");
   if (out_dir.empty()) throw InputError("--out: an output folder is required");
@@ -243,10 +268,13 @@ RunResult Run(const RunOptions& options) {
   solve_options.Check();
 
   CreatedFolderGuard folder_guard(options.out_dir);
-  OutputDir out(options.out_dir);  // throws when not writable
+  // Throws when not writable, locked by another run, or holding an input.
+  OutputDir out(options.out_dir, {options.video_path, options.camera_path,
+                                  options.markers_path});
 
   // --- Pass 1: decode, detect, track, label. ---
   TrackVideoOptions track_options = options.track;
+  track_options.allow_truncated = options.allow_truncated;
   track_options.markers = result.markers;
   track_options.progress = options.progress && !IsQuiet();
   track_options.Check();
@@ -261,6 +289,13 @@ RunResult Run(const RunOptions& options) {
   summary.timings.push_back(
       {"track", tracked.seconds_track, tracks.num_frames()});
   if (summary.fps <= 0 && tracks.fps > 0) summary.fps = tracks.fps;
+  // Frames read against the container's count (a cut file, --allow-truncated).
+  {
+    Json& video = summary.extra["video"] = Json::Object();
+    video["frames_read"] = tracks.num_frames();
+    video["frames_in_container"] = static_cast<double>(summary.frames);
+    video["truncated"] = summary.frames > tracks.num_frames();
+  }
   summary.frames = tracks.num_frames();
   if (tracks.num_frames() == 0) {
     ThrowInputError(options.video_path, "no frame could be decoded");
@@ -295,6 +330,7 @@ RunResult Run(const RunOptions& options) {
     ThrowInputError(options.video_path, e.what());
   }
   summary.timings.push_back({"solve", Seconds(t_solve), tracks.num_frames()});
+  ThrowIfInterrupted();  // a signal during the solve: stop before writing
   Trajectories3D& trajectories = result.solve.trajectories;
   // Every leg and joint of the tracks appears in the outputs (NaN when the
   // solver left it out).
@@ -308,6 +344,7 @@ RunResult Run(const RunOptions& options) {
         DropUnanchoredModelPoints(tracks, result.markers.legs.front().joints,
                                   options.anchor, &trajectories);
   }
+  CheckReconstructedSomething(result.solve, options.video_path);
   summary.extra["unanchored_model_points_dropped"] = anchor.dropped;
   summary.units = trajectories.unit;
   if (trajectories.unit == "m") {
@@ -375,7 +412,9 @@ RunResult Run(const RunOptions& options) {
   if (options.write_overlay) {
     if (!IsQuiet()) Info("pass 2: overlay.mp4");
     auto t_render = Clock::now();
-    VideoReader reader(options.video_path);
+    VideoReaderOptions reader_options;
+    reader_options.allow_truncated = options.allow_truncated;
+    VideoReader reader(options.video_path, reader_options);
     const double fps = reader.fps() > 0 ? reader.fps()
                        : tracks.fps > 0 ? tracks.fps
                                         : 30.0;
@@ -452,6 +491,7 @@ RunResult Run(const RunOptions& options) {
   }
   summary.extra["windows"] = WindowsJson(result.solve.windows);
   WriteSummaryJson(stage("summary.json"), summary);
+  ThrowIfInterrupted();
   out.Commit();
   folder_guard.Keep();
   for (const std::string& name : summary.outputs) {

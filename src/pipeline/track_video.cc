@@ -137,6 +137,7 @@ TrackVideoResult TrackVideo(const std::string& video_path,
   options.Check();
   VideoReaderOptions reader_options;
   reader_options.threads = options.decode_threads;
+  reader_options.allow_truncated = options.allow_truncated;
   VideoReader reader(video_path, reader_options);
   MarkerDetector detector(options.markers, options.detect);
   MarkerTracker tracker(options.markers, options.track);

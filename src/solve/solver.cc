@@ -1,3 +1,4 @@
+#include "coplanar/core/output_dir.h"
 #include "coplanar/solve/solver.h"
 
 #include <algorithm>
@@ -1902,8 +1903,7 @@ std::string SolveResult::BriefReport() const {
 
 void WritePlanesCsv(const std::string& path,
                     const std::vector<WindowSolution>& windows) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "leg,window,first_frame,last_frame,nx,ny,nz,d,rms_px,normal_sd_deg\n";
   for (const WindowSolution& w : windows) {
     out << w.leg << ',' << w.window << ',' << w.first_frame_number << ','
@@ -1912,7 +1912,7 @@ void WritePlanesCsv(const std::string& path,
         << ',' << CsvNumber(w.d, 12) << ',' << CsvNumber(w.rms_px, 6) << ','
         << CsvNumber(w.normal_sd_deg, 6) << '\n';
   }
-  if (!out) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 }  // namespace coplanar

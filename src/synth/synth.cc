@@ -272,8 +272,7 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
 }
 
 void WriteTruthCsv(const std::string& path, const SynthTruth& truth) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "frame,time_s,leg,joint,x,y,z,visible\n";
   const Trajectories3D& t = truth.truth;
   for (int f = 0; f < t.num_frames(); ++f) {
@@ -286,12 +285,11 @@ void WriteTruthCsv(const std::string& path, const SynthTruth& truth) {
           << (truth.Visible(static_cast<int>(m), f) ? 1 : 0) << '\n';
     }
   }
-  if (!out.flush()) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 void WriteTruth2dCsv(const std::string& path, const SynthTruth& truth) {
-  std::ofstream out(path);
-  if (!out) ThrowInputError(path, "cannot write file");
+  OutputFile out(path);
   out << "frame,time_s,leg,joint,u,v,visible\n";
   const Tracks2D& t = truth.truth2d;
   for (int f = 0; f < t.num_frames(); ++f) {
@@ -302,7 +300,7 @@ void WriteTruth2dCsv(const std::string& path, const SynthTruth& truth) {
           << (m.status[f] == MarkerStatus::kDetected ? 1 : 0) << '\n';
     }
   }
-  if (!out.flush()) ThrowInputError(path, "write failed (disk full?)");
+  out.Close();
 }
 
 Tracks2D ReadTruth2dCsv(const std::string& path) {

@@ -94,6 +94,7 @@ struct VideoReader::Impl {
   std::atomic<int> decode_errors{0};
   bool draining = false;
   bool finished = false;
+  bool truncated = false;
   // Prefetch: a background thread decodes up to options.prefetch_frames
   // frames ahead while the caller converts and uses the current one, so the
   // YUV->BGR conversion overlaps decoding instead of stalling it.
@@ -299,6 +300,22 @@ struct VideoReader::Impl {
     return t;
   }
 
+  // At the end of the stream: the index promised more frames than decoded
+  // (a cut-off or damaged file).
+  void CheckComplete() {
+    if (!exact_count || frames_decoded >= frame_count) return;
+    truncated = true;
+    const std::string what =
+        "truncated or damaged video: " + std::to_string(frames_decoded) +
+        " of the container's " + std::to_string(frame_count) +
+        " frames decode";
+    if (frame_count - frames_decoded > options.truncated_tolerance_frames &&
+        !options.allow_truncated) {
+      Fail(what + " (--allow-truncated reads what decodes)");
+    }
+    Warn(path + ": " + what);
+  }
+
   void NoteDecodeError(int error) {
     if (decode_errors++ == 0) {
       Warn(path + ": corrupt video data skipped (" + ffmpeg::ErrorText(error) +
@@ -400,18 +417,14 @@ struct VideoReader::Impl {
         if (frames_decoded == 0) {
           Fail("no video frame could be decoded (corrupt or truncated file)");
         }
-        // The index promised more frames and data was bad: a cut-off file.
-        if (decode_errors > 0 && exact_count && frames_decoded < frame_count) {
-          Fail("truncated or corrupt file: only " +
-               std::to_string(frames_decoded) + " of " +
-               std::to_string(frame_count) + " frames decode");
-        }
+        CheckComplete();
         return false;
       }
       if (r != AVERROR(EAGAIN)) {
         NoteDecodeError(r);
         if (draining && decode_errors > 1000) {
           finished = true;
+          CheckComplete();
           return false;
         }
         continue;
@@ -419,6 +432,7 @@ struct VideoReader::Impl {
       if (draining) {  // EAGAIN while draining: decoder is done
         finished = true;
         if (frames_decoded == 0) Fail("no video frame could be decoded");
+        CheckComplete();
         return false;
       }
       r = av_read_frame(format.get(), packet.get());
@@ -455,7 +469,10 @@ VideoReader::~VideoReader() = default;
 VideoReader::VideoReader(VideoReader&&) noexcept = default;
 VideoReader& VideoReader::operator=(VideoReader&&) noexcept = default;
 
-bool VideoReader::Read(VideoFrame* frame) { return impl_->Read(frame); }
+bool VideoReader::Read(VideoFrame* frame) {
+  ThrowIfInterrupted();  // SIGINT/SIGTERM: stop at the next frame
+  return impl_->Read(frame);
+}
 
 int VideoReader::width() const {
   return impl_->rotation % 180 ? impl_->coded_height : impl_->coded_width;
@@ -472,6 +489,7 @@ std::string VideoReader::codec_name() const {
 }
 int VideoReader::frames_read() const { return impl_->frames_read; }
 int VideoReader::decode_errors() const { return impl_->decode_errors; }
+bool VideoReader::truncated() const { return impl_->truncated; }
 const std::string& VideoReader::path() const { return impl_->path; }
 
 }  // namespace coplanar

@@ -276,7 +276,10 @@ VideoWriter::~VideoWriter() {
   impl_->file.reset();
 }
 
-void VideoWriter::Write(const cv::Mat& bgr) { impl_->Write(bgr); }
+void VideoWriter::Write(const cv::Mat& bgr) {
+  ThrowIfInterrupted();  // SIGINT/SIGTERM: stop at the next frame
+  impl_->Write(bgr);
+}
 void VideoWriter::Close() { impl_->Close(); }
 const std::string& VideoWriter::path() const { return impl_->path; }
 std::string VideoWriter::encoder_name() const { return impl_->encoder; }

@@ -41,6 +41,10 @@ class CsvReader {
   int line_ = 0;
 };
 
+// A user's text quoted for a message: control bytes as \xNN, cut after 40
+// characters (a 309-digit number is not printed whole).
+std::string Shown(const std::string& text);
+
 // Formats a double for CSV: "NaN" for non-finite, else %.*g with `digits`.
 std::string CsvNumber(double value, int digits = 9);
 

@@ -27,9 +27,32 @@ template <typename T>
   throw InputError(s.str());
 }
 
+// SIGINT / SIGTERM (DESIGN: stop at the next frame). The handlers only
+// record the signal; the decode and encode loops call ThrowIfInterrupted()
+// once per frame, so the exception unwinds through every RAII guard
+// (staging folder, temporaries, created parents) before main() returns
+// 128 + signal (130 for SIGINT, 143 for SIGTERM).
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal);
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+// Installs the recording handlers for SIGINT and SIGTERM (the CLI does, at
+// start-up). A second signal of the same kind ends the process at once.
+void InstallInterruptHandlers();
+// The recorded signal, 0 when none arrived.
+int InterruptSignal();
+// Throws Interrupted when a signal was recorded.
+void ThrowIfInterrupted();
+
 // Exit codes of the CLI.
 constexpr int kExitOk = 0;
 constexpr int kExitInternal = 1;
 constexpr int kExitBadInput = 2;
+inline int ExitCodeOf(const Interrupted& e) { return 128 + e.signal(); }
 
 }  // namespace coplanar

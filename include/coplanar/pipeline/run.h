@@ -52,6 +52,12 @@ AnchorReport DropUnanchoredModelPoints(const Tracks2D& tracks,
                                        const AnchorOptions& options,
                                        Trajectories3D* trajectories);
 
+// Throws InputError naming `input` when the solve reconstructed nothing (no
+// finite 3D point of any leg), with the reason: exit 2, not an empty result
+// with exit 0 (docs/reliability.md, issue 15 case 8).
+void CheckReconstructedSomething(const SolveResult& result,
+                                 const std::string& input);
+
 // A leg whose plane is seen more obliquely than this (degrees between its
 // normal and the line of sight) gets a warning: depth along the line of
 // sight is then poorly determined. Measured on the recorded walk (near leg,
@@ -77,6 +83,9 @@ struct RunOptions {
   bool progress = true;            // progress lines on stderr (not --quiet)
   bool write_overlay = true;       // pass 2: overlay.mp4
   bool write_animation = true;     // pass 2: animation.mp4 (new viewpoint)
+  // A video that ends more than a few frames before its container's count
+  // is an error unless this is set (then a warning; summary.json counts).
+  bool allow_truncated = false;
 
   // Stage options (fields the flags above set are overwritten by Run()).
   TrackVideoOptions track;

@@ -27,6 +27,8 @@ struct TrackVideoOptions {
   // matters.
   bool search_windows = true;
   int decode_threads = 0;  // decoder threads; 0 = automatic
+  // Read a video that ends early (see VideoReaderOptions) with a warning.
+  bool allow_truncated = false;
   bool progress = true;    // progress line on stderr (also see SetQuiet)
   void Check() const;      // throws InputError naming the bad field
 };

@@ -17,6 +17,12 @@ struct VideoReaderOptions {
   // this many YUV frames); the caller's BGR conversion then overlaps
   // decoding. 0 = decode on the caller's thread. Same frames either way.
   int prefetch_frames = 4;
+  // A file whose container promises more frames than decode (a cut or
+  // damaged file) is an InputError when more than truncated_tolerance_frames
+  // are missing; with allow_truncated it is read with a warning instead
+  // (the warning `coplanar probe --count` prints).
+  bool allow_truncated = false;
+  int truncated_tolerance_frames = 3;  // frames; a few edit-list frames
 };
 
 struct VideoFrame {
@@ -40,8 +46,10 @@ class VideoReader {
 
   // Decodes the next frame into `frame`; false at the end of the stream.
   // frame->bgr's buffer is reused when it is not shared with another Mat.
-  // Corrupt packets are skipped with a warning; a read error, or a file
-  // that ends before any frame decodes, throws InputError naming the file.
+  // Corrupt packets are skipped with a warning; a read error, a file that
+  // ends before any frame decodes, or one that ends more than a few frames
+  // before the container's count (unless allow_truncated), throws
+  // InputError naming the file.
   bool Read(VideoFrame* frame);
 
   int width() const;          // pixels, after rotation
@@ -53,6 +61,9 @@ class VideoReader {
   std::string codec_name() const;  // e.g. "h264", "vp9"
   int frames_read() const;         // frames returned by Read() so far
   int decode_errors() const;       // packets the decoder rejected so far
+  // After the last frame: the container's exact count exceeded the frames
+  // decoded (the warning was given).
+  bool truncated() const;
   const std::string& path() const;
 
  private:
