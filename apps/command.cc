@@ -365,6 +365,12 @@ std::string ArgParser::Usage() const {
     if (o.kind != Kind::kFlag && !o.default_text.empty()) {
       s << " (default: " << o.default_text << ")";
     }
+    if (o.bounded) {
+      const Bounds& b = o.bounds;
+      s << " [" << (b.min_open ? "> " + CsvNumber(b.min, 6) + " .. "
+                               : CsvNumber(b.min, 6) + " .. ")
+        << CsvNumber(b.max, 6) << (b.zero_ok ? ", or 0" : "") << "]";
+    }
     s << "\n";
   }
   s << "  --help\n      show this help\n";

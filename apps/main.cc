@@ -1,4 +1,5 @@
 // coplanar: monocular leg motion capture with the coplanar constraint.
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -53,7 +54,13 @@ int main(int argc, char** argv) {
   for (const auto& c : coplanar::cli::Commands()) {
     if (c.name != name) continue;
     try {
-      return c.run(argc - 1, argv + 1);
+      const int code = c.run(argc - 1, argv + 1);
+      // Printed results are output too (`coplanar eval > /full/disk`).
+      if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        throw coplanar::InputError(std::string("standard output: write failed: ") +
+                                   std::strerror(errno));
+      }
+      return code;
     } catch (const coplanar::Interrupted& e) {
       // Unwinding removed the staging folder and temporaries.
       std::fprintf(stderr,

@@ -1,20 +1,15 @@
-// libFuzzer target: Camera on arbitrary bytes.
+// libFuzzer target: Camera::Load on arbitrary bytes.
 // Bad input must be an InputError (exit 2); any other exception, a crash
 // or a sanitizer report is a finding (docs/reliability.md).
 #include <cstdint>
+#include <string>
 
-#include "Load(path);:.yml:coplanar/core/camera.h"
-#include "coplanar/core/error.h"
-#include "coplanar/core/progress.h"
+#include "coplanar/core/camera.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace coplanar;
-  SetQuiet(true);
-  const std::string path = fuzz::WriteInput(data, size, "");
-  try {
-    Camera;
-  } catch (const InputError&) {
-  }
+  const std::string path = fuzz::WriteInput(data, size, ".yml");
+  fuzz::Parse(path, [](const std::string& p) { Camera::Load(p); });
   return 0;
 }

@@ -1,25 +1,17 @@
-// libFuzzer target: ReadTrcFile, ReadTrc on arbitrary bytes.
+// libFuzzer target: ReadTrcFile ReadTrc on arbitrary bytes.
 // Bad input must be an InputError (exit 2); any other exception, a crash
 // or a sanitizer report is a finding (docs/reliability.md).
 #include <cstdint>
+#include <string>
 
 #include "coplanar/io/trc.h"
 #include "coplanar/synth/mocap.h"
-#include "coplanar/core/error.h"
-#include "coplanar/core/progress.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace coplanar;
-  SetQuiet(true);
   const std::string path = fuzz::WriteInput(data, size, ".trc");
-  try {
-    ReadTrcFile(path);
-  } catch (const InputError&) {
-  }
-  try {
-    ReadTrc(path);
-  } catch (const InputError&) {
-  }
+  fuzz::Parse(path, [](const std::string& p) { ReadTrcFile(p); });
+  fuzz::Parse(path, [](const std::string& p) { ReadTrc(p); });
   return 0;
 }

@@ -7,7 +7,21 @@
 #include <cstdio>
 #include <string>
 
+#include "coplanar/core/error.h"
+#include "coplanar/core/progress.h"
+
 namespace coplanar::fuzz {
+
+// Runs one parser on the input file: an InputError is the expected answer
+// to bad bytes (exit 2); anything else escapes and is a finding.
+template <typename Parser>
+void Parse(const std::string& path, Parser parse) {
+  SetQuiet(true);
+  try {
+    parse(path);
+  } catch (const InputError&) {
+  }
+}
 
 inline std::string WriteInput(const uint8_t* data, size_t size,
                               const std::string& extension) {

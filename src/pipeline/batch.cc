@@ -105,11 +105,10 @@ void WriteState(const std::string& out, const std::string& name,
   const fs::path path = StatePath(out, name);
   AtomicFile file(path.string());
   {
-    std::ofstream o(file.temp_path());
+    OutputFile o(file.temp_path());
     o << state.exit_code << ' ' << CsvNumber(state.seconds, 4) << '\n'
       << state.error << '\n';
-    o.flush();
-    if (!o) ThrowInputError(path.string(), "cannot write the clip's state");
+    o.Close();
   }
   file.Commit();
 }
@@ -210,7 +209,7 @@ class BatchLock {
 void WriteBatchCsv(const std::string& path, const std::vector<BatchRow>& rows) {
   AtomicFile file(path);
   {
-    std::ofstream o(file.temp_path());
+    OutputFile o(file.temp_path());
     o << "clip,video,status,exit_code,seconds,frames,min_leg_coverage_pct,"
          "max_leg_median_rms_px,warnings,error\n";
     for (const BatchRow& r : rows) {
@@ -220,8 +219,7 @@ void WriteBatchCsv(const std::string& path, const std::vector<BatchRow>& rows) {
         << CsvNumber(r.max_leg_median_rms_px, 4) << ',' << r.warnings << ','
         << CsvText(r.error) << '\n';
     }
-    o.flush();
-    if (!o) ThrowInputError(path, "cannot write");
+    o.Close();
   }
   file.Commit();
 }
@@ -410,6 +408,13 @@ BatchResult RunBatch(const BatchOptions& options) {
   std::map<pid_t, Running> running;
   size_t next = 0;
   while (next < queue.size() || !running.empty()) {
+    if (InterruptSignal() != 0) {
+      // SIGINT/SIGTERM: no new clip; the running ones get the signal (they
+      // clean up after themselves) and stay pending for a rerun.
+      for (const auto& [child, r] : running) ::kill(child, InterruptSignal());
+      for (const auto& [child, r] : running) ::waitpid(child, nullptr, 0);
+      ThrowIfInterrupted();
+    }
     while (next < queue.size() && static_cast<int>(running.size()) < options.jobs) {
       const BatchClip& clip = queue[next++];
       const pid_t pid = Spawn(RunArguments(options, clip),

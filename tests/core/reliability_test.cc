@@ -205,6 +205,14 @@ TEST(Reliability, Case02_EveryWriterReportsAFullDiskNamingTheFile) {
   }
 }
 
+TEST(Reliability, Case02_PrintedResultsOnAFullDiskAreExitTwo) {
+  const SmallClip& clip = Clip();
+  EXPECT_EQ(testing::RunCoplanar("probe " + clip.video()).exit_code, 0);
+  EXPECT_EQ(testing::RunCoplanar("probe " + clip.video() + " > /dev/full")
+                .exit_code,
+            2);
+}
+
 // A small tmpfs (the test runs as root in CI's container; skipped where
 // mounting is not allowed).
 class SmallDisk {

@@ -67,8 +67,11 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
-  // Nothing else (no staging folder or temporary file left).
-  EXPECT_EQ(testing::CountEntries(out.str()), static_cast<int>(files.size()));
+  // Nothing else (no staging folder or temporary file left) but the list of
+  // them that lets the next run replace the folder (docs/reliability.md).
+  EXPECT_EQ(testing::CountEntries(out.str()),
+            static_cast<int>(files.size()) + 1);
+  EXPECT_TRUE(fs::exists(out / ".coplanar-output"));
 
   // The overlay has the input's frame count, rate and size.
   double fps_in, fps_out;

@@ -28,7 +28,8 @@ TEST(SynthCli, WritesClipCameraMarkersAndTruth) {
        {"clip.mp4", "camera.yml", "markers.yml", "truth.csv", "truth2d.csv"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
-  EXPECT_EQ(testing::CountEntries(dir.str()), 5);
+  // The five files and their list (.coplanar-output, docs/reliability.md).
+  EXPECT_EQ(testing::CountEntries(dir.str()), 6);
   const auto probe =
       testing::RunCoplanar("probe --count " + (dir / "clip.mp4"));
   ASSERT_EQ(probe.exit_code, 0) << probe.output;

@@ -273,7 +273,8 @@ TEST(WriteSynthClip, WritesTheFiveFilesAndTruthReadsBack) {
   options.width = 640;
   options.height = 360;
   WriteSynthClip(options, dir.str());
-  EXPECT_EQ(testing::CountEntries(dir.str()), 5);
+  // The five files and their list (.coplanar-output, docs/reliability.md).
+  EXPECT_EQ(testing::CountEntries(dir.str()), 6);
   const Camera camera = Camera::Load(dir / "camera.yml");
   EXPECT_NEAR(camera.fx, 0.78 * 640, 1e-9);
   const MarkerSet markers = MarkerSet::Load(dir / "markers.yml");
