@@ -19,7 +19,8 @@ int RunRun(int argc, char** argv) {
       "The whole job: decode, detect, track and label the markers (pass 1), "
       "solve each leg's planes and 3D with one scale for the clip, write "
       "tracks2d.csv, trajectories.csv, planes.csv, angles.csv, "
-      "trajectories.trc, summary.json, markers.yml, camera.yml, and draw "
+      "trajectories.trc, angles.mot, events.csv, cycles.csv, summary.json, "
+      "markers.yml, camera.yml, and draw "
       "overlay.mp4 and animation.mp4 (pass 2). All files appear in --out "
       "together, or none.");
   parser.AddPositional("VIDEO", &o.video_path, "input video");
@@ -36,8 +37,28 @@ int RunRun(int argc, char** argv) {
                    "marker-set YAML (default: right green, left magenta; "
                    "waist, knee, ankle)");
   parser.AddOption("thigh-length", &o.thigh_length_m,
-                   "true thigh (waist-knee) length in metres: output in "
-                   "metres (default: relative, 1 = mean thigh)");
+                   "true thigh (waist-knee) length in metres, the scale of "
+                   "every output");
+  parser.AddOption("subject-height", &o.subject_height_m,
+                   "without --thigh-length: the subject's height in metres "
+                   "(thigh = 0.245 x height, Winter; default 1.70 m with a "
+                   "warning)");
+  std::string frame = "world", exports = "all", trc_units = "m";
+  bool no_filter = false;
+  parser.AddOption("frame", &frame,
+                   "exports' frame: world (floor from the stance ankles, x "
+                   "walking direction, y up, z right) | camera (y up)");
+  parser.AddOption("export", &exports,
+                   "exports to write: trc,mot,csv (events.csv, cycles.csv) "
+                   "or all");
+  parser.AddOption("trc-units", &trc_units, "trajectories.trc in m | mm");
+  parser.AddOption("filter-hz", &o.exports.filter.cutoff_hz,
+                   "zero-lag Butterworth low-pass cutoff of the exports, Hz");
+  parser.AddOption("filter-order", &o.exports.filter.order,
+                   "order of the zero-lag filter (even: order/2 forward and "
+                   "backward)");
+  parser.AddFlag("no-filter", &no_filter,
+                 "exports and events from the unfiltered points");
   parser.AddOption("model", &o.model, "leg model: two-link | single-link");
   parser.AddOption("window", &window,
                    "windows: auto (virtual planes) | all (one plane per leg)");
@@ -64,6 +85,17 @@ int RunRun(int argc, char** argv) {
   o.write_animation = !no_animation;
   o.anchor.enabled = !keep_unanchored;
   o.solve.window_mode = WindowModeFromString(window);
+  if (frame != "world" && frame != "camera") {
+    throw InputError("--frame: '" + frame + "' is not a frame (world|camera)");
+  }
+  o.exports.world_frame = frame == "world";
+  o.exports.SetExports(exports);
+  if (trc_units != "m" && trc_units != "mm") {
+    throw InputError("--trc-units: '" + trc_units + "' is not m or mm");
+  }
+  o.exports.trc.units =
+      trc_units == "mm" ? TrcUnits::kMillimetres : TrcUnits::kMetres;
+  o.exports.filter.enabled = !no_filter;
   o.command_line = "coplanar";
   for (int i = 0; i < argc; ++i) o.command_line += std::string(" ") + argv[i];
   const RunResult r = Run(o);

@@ -62,14 +62,18 @@ std::vector<std::string> Trajectories3D::Legs() const {
 
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
   OutputFile out(path);
-  out << "frame,time_s,leg,joint,x,y,z,window,source\n";
+  out << "frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz\n";
+  const Eigen::Vector3d none = Eigen::Vector3d::Constant(NAN);
   for (int i = 0; i < t.num_frames(); ++i) {
     for (const auto& j : t.joints) {
       const Eigen::Vector3d& p = j.camera[i];
       out << t.frame[i] << ',' << CsvNumber(t.time_s[i]) << ',' << j.leg
           << ',' << j.joint << ',' << CsvNumber(p.x()) << ','
           << CsvNumber(p.y()) << ',' << CsvNumber(p.z()) << ','
-          << j.window[i] << ',' << ToString(j.source[i]) << '\n';
+          << j.window[i] << ',' << ToString(j.source[i]);
+      const Eigen::Vector3d& w = j.world.empty() ? none : j.world[i];
+      out << ',' << CsvNumber(w.x()) << ',' << CsvNumber(w.y()) << ','
+          << CsvNumber(w.z()) << '\n';
     }
   }
   out.Close();
@@ -81,11 +85,12 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
   const bool has_window = csv.Has("window");
   const bool has_visible = csv.Has("visible");
   const bool has_source = csv.Has("source");
+  const bool has_world = csv.Has("wx") && csv.Has("wy") && csv.Has("wz");
   struct Row {
     int frame;
     double time;
     std::string leg, joint;
-    Eigen::Vector3d p;
+    Eigen::Vector3d p, w;
     int window;
     PointSource source;
   };
@@ -98,6 +103,9 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     r.leg = csv.Text("leg");
     r.joint = csv.Text("joint");
     r.p = {csv.Number("x"), csv.Number("y"), csv.Number("z")};
+    r.w = has_world ? Eigen::Vector3d(csv.Number("wx"), csv.Number("wy"),
+                                      csv.Number("wz"))
+                    : Eigen::Vector3d(Eigen::Vector3d::Constant(NAN));
     r.window = has_window ? csv.Integer("window") : -1;
     const bool finite = r.p.allFinite();
     r.source = finite ? PointSource::kMeasured : PointSource::kMissing;
@@ -125,6 +133,10 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     j->camera[i] = r.p;
     j->window[i] = r.window;
     j->source[i] = r.source;
+    if (has_world) {
+      j->world.resize(t.num_frames(), Eigen::Vector3d::Constant(NAN));
+      j->world[i] = r.w;
+    }
   }
   return t;
 }

@@ -77,14 +77,26 @@ AnglesResult ComputeAngles(const Trajectories3D& t,
   return result;
 }
 
-void WriteAnglesCsv(const std::string& path, const AnglesResult& angles) {
+void WriteAnglesCsv(const std::string& path, const AnglesResult& angles,
+                    const AnglesResult* filtered) {
   OutputFile out(path);
-  out << "frame,time_s,leg,knee_flexion_deg,source\n";
+  out << "frame,time_s,leg,knee_flexion_deg,source";
+  if (filtered) out << ",knee_flexion_filtered_deg";
+  out << '\n';
   for (size_t i = 0; i < angles.frame.size(); ++i) {
     for (const LegAngles& l : angles.legs) {
       out << angles.frame[i] << ',' << CsvNumber(angles.time_s[i]) << ','
           << l.leg << ',' << CsvNumber(l.knee_flexion_deg[i], 6) << ','
-          << ToString(l.source[i]) << '\n';
+          << ToString(l.source[i]);
+      if (filtered) {
+        const LegAngles* f = filtered->Find(l.leg);
+        out << ','
+            << CsvNumber(f && i < f->knee_flexion_deg.size()
+                             ? f->knee_flexion_deg[i]
+                             : NAN,
+                         6);
+      }
+      out << '\n';
     }
   }
   out.Close();

@@ -101,6 +101,7 @@ Json RunSummary::ToJson() const {
   if (!camera_path.empty()) cam["path"] = camera_path;
   j["units"] = units;
   j["units_note"] = units_note;
+  if (!scale_source.empty()) j["scale_source"] = scale_source;
   j["model"] = model;
   j["seed"] = seed;
   Json& legs_json = j["legs"] = Json::Array();

@@ -43,6 +43,14 @@ std::string Coordinate(double v, int digits) {
   return buffer;
 }
 
+// Millimetres on request, when the trajectories are in metres.
+std::string OutputUnit(const std::string& unit, TrcUnits units) {
+  return unit == "m" && units == TrcUnits::kMillimetres ? "mm" : unit;
+}
+double Scale(const std::string& unit, TrcUnits units) {
+  return unit == "m" && units == TrcUnits::kMillimetres ? 1000.0 : 1.0;
+}
+
 double RateFromTimes(const std::vector<double>& t) {
   if (t.size() < 2) return 0.0;
   const double span = t.back() - t.front();
@@ -62,28 +70,43 @@ void WriteTrc(const std::string& path, const Trajectories3D& t,
   out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
          "OrigDataStartFrame\tOrigNumFrames\n";
   const int first_frame = t.num_frames() > 0 ? t.frame.front() + 1 : 1;
+  const std::string units = OutputUnit(t.unit, options.units);
   out << Fixed(rate, 2) << '\t' << Fixed(rate, 2) << '\t' << t.num_frames()
-      << '\t' << n_markers << '\t' << t.unit << '\t' << Fixed(rate, 2) << '\t'
+      << '\t' << n_markers << '\t' << units << '\t' << Fixed(rate, 2) << '\t'
       << first_frame << '\t' << t.num_frames() << "\n";
-  out << "Frame#\tTime";
+  // As OpenSim writes it (TRCFileAdapter::extendWrite): a tab after every
+  // name and value. Its reader drops an empty field at the end of a line,
+  // so a row whose last marker is a gap without the trailing tab is one
+  // field short and the whole file is rejected (RowLengthMismatch).
+  out << "Frame#\tTime\t";
   for (const JointTrajectory& j : t.joints) {
-    out << '\t' << TrcMarkerName(j.leg, j.joint) << "\t\t";
+    out << TrcMarkerName(j.leg, j.joint) << "\t\t\t";
   }
-  out << "\n\t";
+  out << "\n\t\t";
   for (int m = 1; m <= n_markers; ++m) {
-    out << "\tX" << m << "\tY" << m << "\tZ" << m;
+    out << 'X' << m << "\tY" << m << "\tZ" << m << '\t';
   }
   out << "\n\n";
   const double sign = options.axes == TrcAxes::kYUp ? -1.0 : 1.0;
-  for (int i = 0; i < t.num_frames(); ++i) {
+  const bool world = options.axes == TrcAxes::kWorld;
+  const double scale = Scale(t.unit, options.units);
+  for (size_t i = 0; i < t.frame.size(); ++i) {
     // Frame# counts from 1 in TRC; keep the video's numbering (+1).
-    out << t.frame[i] + 1 << '\t' << Fixed(t.time_s[i], 6);
+    out << t.frame[i] + 1 << '\t' << Fixed(t.time_s[i], 6) << '\t';
     for (const JointTrajectory& j : t.joints) {
-      const Eigen::Vector3d& p = j.camera[i];
-      const bool ok = p.allFinite();
-      out << '\t' << (ok ? Coordinate(p.x(), options.digits) : "") << '\t'
-          << (ok ? Coordinate(sign * p.y(), options.digits) : "") << '\t'
-          << (ok ? Coordinate(sign * p.z(), options.digits) : "");
+      const Eigen::Vector3d p = !world                ? j.camera[i]
+                                : j.world.size() > i ? j.world[i]
+                                                      : Eigen::Vector3d::Constant(NAN);
+      // A gap is three empty fields: both of OpenSim's readers take it as
+      // missing (legacy MarkerData: three tabs in a row), "NaN" only the
+      // newer one.
+      if (!p.allFinite()) {
+        out << "\t\t\t";
+        continue;
+      }
+      out << Coordinate(scale * p.x(), options.digits) << '\t'
+          << Coordinate(scale * sign * p.y(), options.digits) << '\t'
+          << Coordinate(scale * sign * p.z(), options.digits) << '\t';
     }
     out << '\n';
   }

@@ -180,6 +180,11 @@ void RunOptions::Check() const {
     throw InputError("--thigh-length: must be > 0 metres, got " +
                      Num(thigh_length_m));
   }
+  if (subject_height_m != 0 &&
+      !(subject_height_m > 0.3 && subject_height_m < 3.0)) {
+    throw InputError("--subject-height: must be in (0.3, 3) metres, got " +
+                     Num(subject_height_m));
+  }
   if (model != "two-link" && model != "single-link") {
     throw InputError("--model: '" + model +
                      "' is not a model (two-link|single-link)");
@@ -188,6 +193,7 @@ void RunOptions::Check() const {
   if (write_animation) animation.Check();
   video.Check();
   anchor.Check();
+  exports.Check(0);
 }
 
 Camera ResolveCamera(const RunOptions& options, int width, int height,
@@ -243,6 +249,7 @@ RunResult Run(const RunOptions& options) {
     summary.fps = probe.fps();
     summary.frames = probe.frame_count();
   }
+  options.exports.Check(summary.fps);  // the filter's cutoff vs the rate
   result.camera = ResolveCamera(options, summary.width, summary.height,
                                 &summary.camera_source);
   summary.camera = result.camera;
@@ -261,7 +268,27 @@ RunResult Run(const RunOptions& options) {
   SolveOptions solve_options = options.solve;
   solve_options.model = LegModelFromString(options.model);
   solve_options.seed = options.seed;
-  solve_options.known_thigh_length_m = options.thigh_length_m;
+  // Metres always: from the thigh, else the subject's height (Winter's
+  // thigh 0.245 x height), else a default height.
+  double height_m = options.subject_height_m;
+  if (options.thigh_length_m > 0) {
+    solve_options.known_thigh_length_m = options.thigh_length_m;
+    summary.scale_source = "thigh-length";
+    if (!(height_m > 0)) height_m = options.thigh_length_m / kThighPerBodyHeight;
+  } else {
+    summary.scale_source = height_m > 0 ? "subject-height" : "default-height";
+    if (!(height_m > 0)) {
+      height_m = kDefaultSubjectHeightM;
+      const std::string w =
+          "no --thigh-length or --subject-height: metres assume a " +
+          Num(height_m) + " m subject (thigh " +
+          Num(kThighPerBodyHeight * height_m) +
+          " m); lengths, speeds and the floor scale with the true height";
+      Warn(w);
+      summary.warnings.push_back(w);
+    }
+    solve_options.known_thigh_length_m = kThighPerBodyHeight * height_m;
+  }
   if (!result.markers.legs.empty()) {
     solve_options.links = LinksOf(result.markers.legs.front());
   }
@@ -348,8 +375,15 @@ RunResult Run(const RunOptions& options) {
   summary.extra["unanchored_model_points_dropped"] = anchor.dropped;
   summary.units = trajectories.unit;
   if (trajectories.unit == "m") {
-    summary.units_note = "metres: the mean thigh (waist-knee) length is " +
-                         Num(options.thigh_length_m) + " m (--thigh-length)";
+    summary.units_note =
+        "metres: the mean thigh (waist-knee) length is " +
+        Num(solve_options.known_thigh_length_m) + " m (" +
+        (summary.scale_source == "thigh-length"
+             ? std::string("--thigh-length")
+             : summary.scale_source == "subject-height"
+                   ? "0.245 x --subject-height " + Num(height_m) + " m"
+                   : "0.245 x a default height of " + Num(height_m) + " m") +
+        ")";
   } else {
     summary.units_note =
         "relative: 1 = the clip's mean thigh (waist-knee) length; give "
@@ -367,6 +401,19 @@ RunResult Run(const RunOptions& options) {
     angle_options.ankle = j[2];
   }
   result.angles = ComputeAngles(trajectories, angle_options);
+  // World frame, filter, gait events (trajectories get their world points).
+  const double rate_hz = summary.fps > 0 ? summary.fps : 30.0;
+  ExportOptions export_options = options.exports;
+  export_options.angles = angle_options;
+  export_options.world.ankle_height = kAnkleHeightPerBodyHeight * height_m;
+  const ExportResult exported =
+      AnalyseForExport(&trajectories, rate_hz, export_options);
+  for (const std::string& w : exported.warnings) {
+    Warn(w);
+    summary.warnings.push_back(w);
+  }
+  summary.extra["world_frame"] = exported.world_json;
+  summary.extra["gait"] = exported.gait_json;
   for (const std::string& leg : tracks.Legs()) {
     std::vector<double> rms;
     double view = NAN, sd = NAN;
@@ -400,10 +447,8 @@ RunResult Run(const RunOptions& options) {
   WriteTracksCsv(stage("tracks2d.csv"), tracks);
   WriteTrajectoriesCsv(stage("trajectories.csv"), trajectories);
   WritePlanesCsv(stage("planes.csv"), result.solve.windows);
-  WriteAnglesCsv(stage("angles.csv"), result.angles);
-  TrcOptions trc = options.trc;
-  if (trc.rate_hz <= 0) trc.rate_hz = summary.fps;
-  WriteTrc(stage("trajectories.trc"), trajectories, trc);
+  WriteAnglesCsv(stage("angles.csv"), result.angles, &exported.angles);
+  WriteExports(exported, rate_hz, export_options, stage);
   result.markers.Save(stage("markers.yml"));
   result.camera.Save(stage("camera.yml"));
   summary.timings.push_back({"write", Seconds(t_write), 0});

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "coplanar/core/error.h"
 #include "io/io_test_util.h"
+#include "io/opensim_rules.h"
 #include "test_util.h"
 
 namespace coplanar {
@@ -53,6 +55,62 @@ TEST(WriteTrc, HeaderRoundTripsAndGapsAreEmptyFields) {
   EXPECT_EQ(text.find("nan"), std::string::npos);
   EXPECT_NE(text.find("Frame#\tTime\tR.Waist\t\t\tR.Knee"), std::string::npos);
   EXPECT_NE(text.find("\t\tX1\tY1\tZ1\tX2"), std::string::npos);
+}
+
+// Issue 12: a gap in the last marker used to leave its row one field short
+// for OpenSim's TRCFileAdapter (it drops an empty field at the end of a
+// line), which rejects the whole file.
+TEST(WriteTrc, OpenSimReadersAcceptGapsInTheLastAndFirstMarker) {
+  Trajectories3D t = testing::MakeWalk(12, 60.0);
+  t.Find("left", "ankle")->camera[0] = Eigen::Vector3d::Constant(NAN);
+  t.Find("left", "ankle")->camera[5] = Eigen::Vector3d::Constant(NAN);
+  t.Find("right", "waist")->camera[5] = Eigen::Vector3d::Constant(NAN);
+  t.Find("right", "knee")->camera[7] = Eigen::Vector3d::Constant(NAN);
+  testing::TempDir dir("trc");
+  for (TrcUnits units : {TrcUnits::kMetres, TrcUnits::kMillimetres}) {
+    TrcOptions options;
+    options.units = units;
+    const std::string path = dir / "gaps.trc";
+    WriteTrc(path, t, options);
+    const double scale = units == TrcUnits::kMillimetres ? 1000.0 : 1.0;
+    for (const auto& r : {testing::ReadTrcAsTrcFileAdapter(path),
+                          testing::ReadTrcAsMarkerData(path)}) {
+      ASSERT_EQ(r.error, "") << testing::ReadText(path);
+      EXPECT_EQ(r.units, units == TrcUnits::kMillimetres ? "mm" : "m");
+      EXPECT_EQ(r.num_markers, 6);
+      EXPECT_EQ(r.num_frames, 12);
+      ASSERT_EQ(r.points.size(), 12u);  // NumFrames agrees with the data
+      ASSERT_EQ(r.labels.size(), 6u);
+      EXPECT_EQ(r.labels[5], "L.Ankle");
+      EXPECT_NEAR(r.time[11], 11 / 60.0, 1e-6);
+      for (int i = 0; i < 12; ++i) {
+        for (int m = 0; m < 6; ++m) {
+          const Eigen::Vector3d p = t.joints[m].camera[i];
+          for (int c = 0; c < 3; ++c) {
+            const double got = r.points[i][3 * m + c];
+            if (!p.allFinite()) {
+              EXPECT_TRUE(std::isnan(got)) << "row " << i << " marker " << m;
+              continue;
+            }
+            const double want = scale * (c == 0 ? p.x() : -p[c]);  // y up
+            EXPECT_NEAR(got, want, 1e-5 * scale) << i << " " << m << " " << c;
+          }
+        }
+      }
+    }
+  }
+  // Every data row has 2 + 3 * markers fields, each followed by a tab.
+  const std::string text = testing::ReadText(dir / "gaps.trc");
+  size_t rows = 0, pos = text.find("\n\n") + 2;
+  while (pos < text.size()) {
+    const size_t end = text.find('\n', pos);
+    const std::string row = text.substr(pos, end - pos);
+    EXPECT_EQ(std::count(row.begin(), row.end(), '\t'), 2 + 3 * 6) << row;
+    EXPECT_EQ(row.back(), '\t');
+    ++rows;
+    pos = end + 1;
+  }
+  EXPECT_EQ(rows, 12u);
 }
 
 TEST(WriteTrc, RelativeUnitIsStatedAndCameraAxesKept) {

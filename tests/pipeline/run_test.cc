@@ -63,7 +63,8 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   const std::vector<std::string> files = {
       "tracks2d.csv",     "trajectories.csv", "planes.csv",  "angles.csv",
       "trajectories.trc", "summary.json",     "overlay.mp4", "animation.mp4",
-      "markers.yml",      "camera.yml"};
+      "markers.yml",      "camera.yml",       "angles.mot",  "events.csv",
+      "cycles.csv"};
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
@@ -92,14 +93,34 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   CsvReader(out / "planes.csv",
             {"leg", "window", "first_frame", "last_frame", "nx", "ny", "nz",
              "d", "rms_px", "normal_sd_deg"});
-  CsvReader(out / "angles.csv", {"frame", "time_s", "leg", "knee_flexion_deg"});
+  CsvReader(out / "angles.csv", {"frame", "time_s", "leg", "knee_flexion_deg",
+                                  "knee_flexion_filtered_deg"});
+  CsvReader(out / "events.csv", {"leg", "event", "frame", "time_s"});
+  CsvReader(out / "cycles.csv", {"leg", "percent", "knee_flexion_mean_deg",
+                                 "knee_flexion_sd_deg", "cycles"});
+  CsvReader(out / "trajectories.csv", {"x", "y", "z", "wx", "wy", "wz"});
   const Trajectories3D t = ReadTrajectoriesCsv(out / "trajectories.csv");
   EXPECT_EQ(t.num_frames(), 45);
   EXPECT_EQ(t.joints.size(), 6u);
 
   // summary.json: units stated, per leg counts, timings.
   const Json s = Json::Parse(testing::ReadText(out / "summary.json"));
-  EXPECT_EQ(s.Get("units")->string(), "thigh");
+  // Metres by default (issue 12): a 1.70 m subject without --thigh-length
+  // or --subject-height, and the summary says so.
+  EXPECT_EQ(s.Get("units")->string(), "m");
+  EXPECT_EQ(s.Get("scale_source")->string(), "default-height");
+  bool height_warned = false;
+  for (size_t i = 0; i < s.Get("warnings")->size(); ++i) {
+    height_warned = height_warned ||
+                    s.Get("warnings")->at(i).string().find("1.7 m subject") !=
+                        std::string::npos;
+  }
+  EXPECT_TRUE(height_warned);
+  ASSERT_NE(s.Get("world_frame"), nullptr);
+  EXPECT_TRUE(s.Get("world_frame")->Get("valid")->boolean());
+  EXPECT_GT(s.Get("world_frame")->Get("camera_height")->number(), 0.0);
+  ASSERT_NE(s.Get("gait"), nullptr);
+  EXPECT_NE(s.Get("gait")->Get("cycles"), nullptr);
   ASSERT_EQ(s.Get("legs")->size(), 2u);
   EXPECT_GT(s.Get("legs")->at(0).Get("frames_reconstructed")->number(), 30);
   EXPECT_GE(s.Get("timings")->size(), 5u);
@@ -107,7 +128,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
 
   // TRC: units and markers.
   const TrcFile trc = ReadTrcFile(out / "trajectories.trc");
-  EXPECT_EQ(trc.units, "thigh");
+  EXPECT_EQ(trc.units, "m");
   EXPECT_EQ(trc.num_frames, 45);
   ASSERT_EQ(trc.markers.size(), 6u);
   EXPECT_EQ(trc.markers[0], "R.Waist");
@@ -124,7 +145,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   ASSERT_EQ(e.exit_code, 0) << e.output;
   EXPECT_NE(e.output.find("P-MPJPE"), std::string::npos);
   const Json ej = Json::Parse(testing::ReadText(out / "eval.json"));
-  EXPECT_EQ(ej.Get("estimate_unit")->string(), "thigh");
+  EXPECT_EQ(ej.Get("estimate_unit")->string(), "m");
   EXPECT_EQ(ej.Get("legs")->size(), 2u);
 }
 

@@ -20,6 +20,9 @@ struct JointTrajectory {
   std::vector<Eigen::Vector3d> camera;  // per frame; NaN when missing
   std::vector<int> window;              // per frame; -1 when none
   std::vector<PointSource> source;      // per frame
+  // Per frame in the world (floor) frame of analysis/world_frame.h: x the
+  // walking direction, y up, z right; empty until a frame is estimated.
+  std::vector<Eigen::Vector3d> world;
 };
 
 struct Trajectories3D {
@@ -38,7 +41,8 @@ struct Trajectories3D {
   std::vector<std::string> Legs() const;
 };
 
-// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source
+// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz
+// (wx,wy,wz: the world frame, NaN when none was estimated)
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t);
 // Reads trajectories.csv (estimate) or truth.csv
 // (frame,time_s,leg,joint,x,y,z,visible): `visible` = 0 maps to kModel.

@@ -43,8 +43,10 @@ double KneeFlexionDeg(const Eigen::Vector3d& waist, const Eigen::Vector3d& knee,
 AnglesResult ComputeAngles(const Trajectories3D& trajectories,
                            const AnglesOptions& options = {});
 
-// angles.csv: frame,time_s,leg,knee_flexion_deg[,source]. Throws InputError
-// naming the file when it cannot be written.
-void WriteAnglesCsv(const std::string& path, const AnglesResult& angles);
+// angles.csv: frame,time_s,leg,knee_flexion_deg,source[,knee_flexion_filtered_deg]
+// (the last column from `filtered`, the angles of the filtered points,
+// when given). Throws InputError naming the file when it cannot be written.
+void WriteAnglesCsv(const std::string& path, const AnglesResult& angles,
+                    const AnglesResult* filtered = nullptr);
 
 }  // namespace coplanar

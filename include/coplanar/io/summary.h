@@ -52,6 +52,9 @@ struct RunSummary {
   // Unit of trajectories.csv / .trc ("m", "thigh", ...) and how it was set.
   std::string units;
   std::string units_note;
+  // Where the metres come from: "thigh-length", "subject-height" or
+  // "default-height" (empty: not scaled).
+  std::string scale_source;
   std::string model;
   unsigned long long seed = 0;
   std::vector<LegSummary> legs;

@@ -1,7 +1,9 @@
 #pragma once
 // OpenSim TRC writer (PathFileType 4, tab separated). Markers are named
 // `R.Waist`, `L.Knee`, ... (first letter of the leg, capitalised joint).
-// Missing points are empty fields, as OpenSim expects for gaps.
+// Written as OpenSim writes it: a tab after every name and value; missing
+// points are three empty fields (both of OpenSim's readers take them as a
+// gap).
 #include <string>
 #include <vector>
 
@@ -10,6 +12,9 @@
 namespace coplanar {
 
 enum class TrcAxes {
+  // The world (floor) frame, JointTrajectory::world: x walking direction,
+  // y up, z right, origin on the floor (OpenSim's ground frame).
+  kWorld,
   // x right, y up, z towards the camera: the camera frame turned 180° about
   // x, so that y is up as OpenSim and Blender expect. (Right-handed.)
   kYUp,
@@ -17,8 +22,14 @@ enum class TrcAxes {
   kCamera,
 };
 
+enum class TrcUnits {
+  kMetres,       // "m" (points in metres), else the trajectories' unit
+  kMillimetres,  // "mm" when the points are in metres
+};
+
 struct TrcOptions {
   TrcAxes axes = TrcAxes::kYUp;
+  TrcUnits units = TrcUnits::kMetres;
   double rate_hz = 0.0;  // DataRate; <= 0: from the time column
   int digits = 6;        // significant digits of coordinates
   // Written into the PathFileType line (the file's own name, by custom).

@@ -6,12 +6,14 @@
 // per-frame tracks and trajectories are kept).
 //
 // Outputs, all in RunOptions::out_dir (DESIGN.md "Files"): tracks2d.csv,
-// trajectories.csv, planes.csv, angles.csv, trajectories.trc, summary.json,
+// trajectories.csv, planes.csv, angles.csv, trajectories.trc, angles.mot,
+// events.csv, cycles.csv, summary.json,
 // overlay.mp4, animation.mp4, markers.yml and camera.yml. They are staged and
 // appear under their final names together only when every stage succeeded.
 #include <string>
 #include <vector>
 
+#include "coplanar/analysis/exports.h"
 #include "coplanar/core/camera.h"
 #include "coplanar/core/markers.h"
 #include "coplanar/core/tracks.h"
@@ -77,7 +79,11 @@ struct RunOptions {
   double hfov_deg = 0.0;    // > 0: horizontal field of view, degrees (< 180)
 
   std::string markers_path;     // marker-set YAML; empty = MarkerSet::Default()
-  double thigh_length_m = 0.0;  // > 0: output in metres; 0 = unit "thigh"
+  // Scale of the output, always metres: the thigh (waist-knee) length when
+  // > 0, else 0.245 x the subject's height (Winter) when > 0, else that of
+  // a 1.70 m subject with a warning. summary.json states which.
+  double thigh_length_m = 0.0;    // metres
+  double subject_height_m = 0.0;  // metres
   std::string model = "two-link";  // two-link | single-link
   unsigned long long seed = 1;     // seeds the solver's genetic search
   bool progress = true;            // progress lines on stderr (not --quiet)
@@ -93,8 +99,8 @@ struct RunOptions {
   OverlayOptions overlay;
   AnimationOptions animation;
   VideoWriterOptions video;
-  TrcOptions trc;
   AnchorOptions anchor;
+  ExportOptions exports;  // world frame, filter, gait, TRC / .mot / events
 
   std::string command_line;  // recorded in summary.json
 

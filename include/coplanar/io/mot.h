@@ -1,0 +1,20 @@
+#pragma once
+// OpenSim Storage (.mot) of the knee angles, as Sports2D and Pose2Sim
+// write them: a header (name, version=1, nRows, nColumns, inDegrees=yes,
+// endheader), then tab-separated rows with `time` first. Columns
+// `knee_angle_r`, `knee_angle_l` (`knee_angle_<leg>` for other legs):
+// knee flexion in degrees, positive flexed (Rajagopal's knee_angle_r).
+#include <string>
+
+#include "coplanar/io/angles.h"
+
+namespace coplanar {
+
+// "knee_angle_r" for "right", "knee_angle_l" for "left".
+std::string MotKneeColumn(const std::string& leg);
+
+// Throws InputError naming the file when it cannot be written.
+void WriteMot(const std::string& path, const AnglesResult& angles,
+              const std::string& name = "angles");
+
+}  // namespace coplanar
