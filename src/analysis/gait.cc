@@ -45,9 +45,10 @@ double Percentile(std::vector<double> v, double q) {
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
-// Rows where s has a maximum (sign = +1) or minimum (-1) that stands out
-// by `prominence` on both sides within `half` rows and is the extremum of
-// that neighbourhood; the neighbourhood stays inside the finite run.
+// Rows where s has a maximum (sign = +1) or minimum (-1): the extremum of
+// `half` rows on each side, standing out by `prominence` on both sides
+// (topographic prominence: the deepest fall before the signal passes the
+// extremum's value again, within the finite run).
 std::vector<int> Extrema(const std::vector<double>& s, int sign, int half,
                          double prominence) {
   const int n = static_cast<int>(s.size());
@@ -56,19 +57,21 @@ std::vector<int> Extrema(const std::vector<double>& s, int sign, int half,
     if (!std::isfinite(s[i])) continue;
     const double v = sign * s[i];
     bool is_max = true;
-    double left_low = v, right_low = v;
-    for (int k = i - 1; k >= std::max(0, i - half) && is_max; --k) {
-      if (!std::isfinite(s[k])) break;
-      if (sign * s[k] > v) is_max = false;
-      left_low = std::min(left_low, sign * s[k]);
-    }
-    for (int k = i + 1; k <= std::min(n - 1, i + half) && is_max; ++k) {
-      if (!std::isfinite(s[k])) break;
-      if (sign * s[k] >= v) is_max = false;  // a plateau counts once
-      right_low = std::min(right_low, sign * s[k]);
+    for (int k = std::max(0, i - half); k <= std::min(n - 1, i + half); ++k) {
+      if (k == i || !std::isfinite(s[k])) continue;
+      // A plateau counts once, at its first row.
+      if (sign * s[k] > v || (k > i && sign * s[k] == v)) is_max = false;
     }
     if (!is_max) continue;
-    if (v - left_low < prominence || v - right_low < prominence) continue;
+    auto fall = [&](int step) {
+      double low = v;
+      for (int k = i + step; k >= 0 && k < n && std::isfinite(s[k]); k += step) {
+        if (sign * s[k] > v) break;
+        low = std::min(low, sign * s[k]);
+      }
+      return v - low;
+    };
+    if (fall(-1) < prominence || fall(+1) < prominence) continue;
     rows.push_back(i);
   }
   return rows;
