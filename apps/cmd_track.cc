@@ -18,7 +18,7 @@ int RunTrack(int argc, char** argv) {
   bool quiet = false, full_frame = false, flag_only = false;
   ArgParser p("track",
               "Detect, track and label the coloured leg markers of VIDEO and "
-              "write tracks2d.csv (frame,time_s,leg,joint,u,v,status), "
+              "write tracks2d.csv (frame,time_s,leg,joint,u,v,status,sd_px), "
               "track_report.txt and the marker set used (markers.yml) into "
               "--out.");
   p.AddPositional("VIDEO", &video, "input video (any format FFmpeg reads)");

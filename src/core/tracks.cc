@@ -62,6 +62,7 @@ int Tracks2D::AddFrame(int frame_index, double time) {
   for (MarkerTrack& m : markers) {
     m.pixel.emplace_back(NAN, NAN);
     m.status.push_back(MarkerStatus::kLost);
+    m.sd_px.resize(m.pixel.size(), NAN);
   }
   return num_frames() - 1;
 }
@@ -73,6 +74,7 @@ MarkerTrack& Tracks2D::AddMarker(const std::string& leg,
   m.joint = joint;
   m.pixel.assign(frame.size(), Eigen::Vector2d(NAN, NAN));
   m.status.assign(frame.size(), MarkerStatus::kLost);
+  m.sd_px.assign(frame.size(), NAN);
   markers.push_back(std::move(m));
   return markers.back();
 }
@@ -81,6 +83,7 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
   CsvReader csv(path, {"frame", "leg", "joint", "u", "v"});
   const bool has_time = csv.Has("time_s");
   const bool has_status = csv.Has("status");
+  const bool has_sd = csv.Has("sd_px");
   Tracks2D tracks;
   tracks.fps = fps;
   std::map<int, int> row_of_frame;
@@ -90,6 +93,7 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
     std::string leg, joint;
     Eigen::Vector2d pixel;
     MarkerStatus status;
+    double sd_px;
   };
   std::vector<Row> rows;
   while (csv.Next()) {
@@ -116,6 +120,8 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
       row.status = finite ? MarkerStatus::kDetected : MarkerStatus::kLost;
     }
     if (row.status == MarkerStatus::kLost) row.pixel = {NAN, NAN};
+    row.sd_px = has_sd ? csv.Number("sd_px") : NAN;
+    if (row.sd_px < 0) csv.Fail("negative sd_px");
     row.time = has_time ? csv.Number("time_s")
                         : (fps > 0 ? row.frame / fps : row.frame);
     rows.push_back(row);
@@ -133,19 +139,20 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
     const int i = row_of_frame[row.frame];
     m->pixel[i] = row.pixel;
     m->status[i] = row.status;
+    m->sd_px[i] = row.sd_px;
   }
   return tracks;
 }
 
 void WriteTracksCsv(const std::string& path, const Tracks2D& tracks) {
   OutputFile out(path);
-  out << "frame,time_s,leg,joint,u,v,status\n";
+  out << "frame,time_s,leg,joint,u,v,status,sd_px\n";
   for (int i = 0; i < tracks.num_frames(); ++i) {
     for (const MarkerTrack& m : tracks.markers) {
       out << tracks.frame[i] << ',' << CsvNumber(tracks.time_s[i]) << ','
           << m.leg << ',' << m.joint << ',' << CsvNumber(m.pixel[i].x())
           << ',' << CsvNumber(m.pixel[i].y()) << ',' << ToString(m.status[i])
-          << '\n';
+          << ',' << CsvNumber(m.Sd(i)) << '\n';
     }
   }
   out.Close();

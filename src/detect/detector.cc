@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "coplanar/core/error.h"
+#include "coplanar/detect/circle_fit.h"
 
 namespace coplanar {
 namespace {
@@ -75,6 +76,28 @@ inline double BoundaryDistance(double ax, double ay) {
 }
 
 }  // namespace
+
+double PositionSd(double weight_noise, double free_moment, double m0,
+                  double radius) {
+  if (!(m0 > 0) || !(radius > 0)) return NAN;
+  // Per-axis sd of the weighted centroid sum(w x) / m0 when each free
+  // weight has sd `weight_noise`: sqrt(sum over free samples of dx^2 (or
+  // dy^2, half of dx^2 + dy^2 on average)) * noise / m0. (The interior's
+  // chroma spread in H.264 clips also holds slow variation -- light
+  // gradient, ringing -- that moves the centroid less; taken as
+  // independent noise, the sd is about right: sd_px against the errors of
+  // the track_video_test clips.)
+  const double noise = weight_noise *
+                       std::sqrt(std::max(0.0, 0.5 * free_moment)) / m0;
+  // What noise does not explain: the edge's quantisation and the codec's
+  // chroma rounding, about kEdgeNoisePx of edge displacement per pixel of
+  // outline, independent along its 2 pi r pixels: sd = e / sqrt(pi r)
+  // (the first moment of the displaced outline over the disc's area).
+  // Calibrated on the track_video_test H.264 clips (radii 6-10 px).
+  constexpr double kEdgeNoisePx = 0.2;
+  const double edge = kEdgeNoisePx / std::sqrt(M_PI * radius);
+  return std::sqrt(noise * noise + edge * edge);
+}
 
 double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
                    double cx, double cy, double m0, double radius) {
@@ -149,6 +172,12 @@ void DetectOptions::Check() const {
   if (!(weight_floor >= 0) || weight_floor >= 1) {
     BadOption("weight_floor", weight_floor, "need 0 <= f < 1");
   }
+  if (!(min_visible_arc_deg >= 30) || min_visible_arc_deg > 360) {
+    BadOption("min_visible_arc_deg", min_visible_arc_deg, "need 30 .. 360");
+  }
+  if (!(fit_edge_deficit_px >= 0) || fit_edge_deficit_px > 10) {
+    BadOption("fit_edge_deficit_px", fit_edge_deficit_px, "need 0 .. 10 px");
+  }
   if (refine_margin_px < 1 || refine_margin_px > 50) {
     BadOption("refine_margin_px", refine_margin_px, "need 1 .. 50");
   }
@@ -187,9 +216,16 @@ struct MarkerDetector::Impl {
 
   // Full-resolution analysis of the blobs of `leg` around `seed`.
   void Refine(const cv::Mat& bgr, int leg, const cv::Rect& seed,
-              std::vector<Detection>* out, DetectStats* stats) const;
+              double prior_radius, std::vector<Detection>* out,
+              DetectStats* stats) const;
   void CoarseScan(const cv::Mat& bgr, const cv::Rect& rect, unsigned leg_bits,
-                  std::vector<Detection>* out, DetectStats* stats) const;
+                  double prior_radius, std::vector<Detection>* out,
+                  DetectStats* stats) const;
+  // Circle of the blob's visible outline: the contour of its weights
+  // (samples x, y, w in a width x height box) at the half-coverage level.
+  OutlineFit FitOutline(const std::vector<std::array<double, 3>>& samples,
+                        int width, int height, double ox, double oy,
+                        double m0, double prior_radius) const;
 };
 
 MarkerDetector::MarkerDetector(const MarkerSet& markers,
@@ -262,7 +298,7 @@ int FindRoot(std::vector<Run>& runs, int i) {
 }  // namespace
 
 void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
-                                      unsigned leg_bits,
+                                      unsigned leg_bits, double prior_radius,
                                       std::vector<Detection>* out,
                                       DetectStats* stats) const {
   const int cols = (rect.width + step - 1) / step;
@@ -352,13 +388,59 @@ void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
       const int y0 = rect.y + b.y0 * step - step;
       const int x1 = rect.x + (b.x1 + 1) * step + step;
       const int y1 = rect.y + (b.y1 + 1) * step + step;
-      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), out, stats);
+      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius, out,
+             stats);
     }
   }
 }
 
+OutlineFit MarkerDetector::Impl::FitOutline(
+    const std::vector<std::array<double, 3>>& samples, int width, int height,
+    double ox, double oy, double m0, double prior_radius) const {
+  OutlineFit out;
+  std::vector<float> weight(static_cast<size_t>(width) * height, 0.f);
+  for (const auto& p : samples) {
+    weight[static_cast<size_t>(p[1]) * width + static_cast<size_t>(p[0])] =
+        static_cast<float>(p[2]);
+  }
+  // Half coverage: weights are (chroma - floor) / (core - floor), so a
+  // pixel half covered by the marker weighs (0.5 - f) / (1 - f).
+  const double f = options.weighting == CentroidWeighting::kIntensity
+                       ? options.weight_floor
+                       : 0.0;
+  const double level = (0.5 - f) / (1 - f);
+  const std::vector<Eigen::Vector2d> points =
+      WeightContour(weight, width, height, level);
+  const CircleFit fit =
+      FitCircle(points, prior_radius, 0.7 * markers.min_radius_px,
+                1.3 * markers.max_radius_px);
+  if (!fit.ok || fit.visible_arc_deg < options.min_visible_arc_deg) return out;
+  // The circle must hold the blob (a clutter piece larger than it does
+  // not) and its arc be drawn densely (contour points along rows and
+  // columns: ~4 / pi per pixel of outline).
+  const double expected_points =
+      4 / M_PI * fit.radius * fit.visible_arc_deg * M_PI / 180;
+  if (fit.inliers < 0.5 * expected_points) return out;
+  double outside = 0;
+  const double reach2 = (fit.radius + 1.5) * (fit.radius + 1.5);
+  for (const auto& p : samples) {
+    if ((Eigen::Vector2d(p[0], p[1]) - fit.centre).squaredNorm() > reach2) {
+      outside += p[2];
+    }
+  }
+  const double disc = M_PI * fit.radius * fit.radius;
+  if (outside > 0.1 * m0 || m0 > 1.2 * disc) return out;
+  out.ok = true;
+  out.pixel = fit.centre + Eigen::Vector2d(ox, oy);
+  out.radius_px = fit.radius;
+  out.sd_px = fit.sd_px;
+  out.visible_arc_deg = fit.visible_arc_deg;
+  out.covered = std::clamp(1 - m0 / disc, 0.0, 1.0);
+  return out;
+}
+
 void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
-                                  const cv::Rect& seed,
+                                  const cv::Rect& seed, double prior_radius,
                                   std::vector<Detection>* out,
                                   DetectStats* stats) const {
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
@@ -419,9 +501,10 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
       continue;  // specks and large areas: not worth a candidate
     }
     if (stats) ++stats->candidates;
-    if (options.reject_border &&
-        (box.x == 0 || box.y == 0 || box.br().x == image.width ||
-         box.br().y == image.height)) {
+    const bool at_border = box.x == 0 || box.y == 0 ||
+                           box.br().x == image.width ||
+                           box.br().y == image.height;
+    if (options.reject_border && at_border && !options.fit_partial) {
       if (stats) ++stats->rejected_border;
       continue;
     }
@@ -443,7 +526,7 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
       region = own;
     }
     // Interior chroma: pixels whose 4 neighbours are all in the blob.
-    double core_sum = 0;
+    double core_sum = 0, core_sum2 = 0;
     int core_n = 0;
     int chroma_max = 0;
     for (int y = 0; y < own.rows; ++y) {
@@ -462,6 +545,7 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
                               own.ptr<std::uint8_t>(y + 1)[x];
         if (interior) {
           core_sum += chroma;
+          core_sum2 += static_cast<double>(chroma) * chroma;
           ++core_n;
         }
       }
@@ -472,6 +556,9 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     // Weighted moments about the box origin (numerically stable).
     const double ox = roi.x + local.x, oy = roi.y + local.y;
     double m0 = 0, m1x = 0, m1y = 0;
+    // Samples whose weight is not clamped (0 < w < 1): only theirs moves
+    // with the noise (see PositionSd).
+    double n_free = 0, s1x = 0, s1y = 0, s2 = 0;
     std::vector<std::array<double, 3>> samples;  // x, y, weight
     samples.reserve(static_cast<size_t>(region.rows) * region.cols);
     for (int y = 0; y < region.rows; ++y) {
@@ -490,6 +577,11 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
                              std::min(q[0], std::min(q[1], q[2]));
           w = std::clamp((chroma - floor) / span, 0.0, 1.0);
           if (w <= 0) continue;
+          if (w < 1) {
+            n_free += 1;
+            s1x += x, s1y += y;
+            s2 += static_cast<double>(x) * x + static_cast<double>(y) * y;
+          }
         }
         samples.push_back({static_cast<double>(x), static_cast<double>(y), w});
         m0 += w;
@@ -535,25 +627,67 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     // Scaled by the radius so that one threshold fits all sizes (the
     // noise of the normalised moment falls about as 1/radius).
     d.asymmetry = skew / (m0 * sigma * sigma * sigma) * d.radius_px;
+    // Spread of the free samples about the centroid: sum of dx^2 + dy^2.
+    const double free_moment =
+        s2 - 2 * (cx * s1x + cy * s1y) + n_free * (cx * cx + cy * cy);
+    const double core_var =
+        core_n > 1 ? std::max(0.0, (core_sum2 - core_sum * core_sum / core_n) /
+                                       (core_n - 1))
+                   : 0.0;
+    d.contrast = span;
+    d.sd_px = PositionSd(options.weighting == CentroidWeighting::kIntensity
+                             ? std::sqrt(core_var) / span
+                             : 0.0,
+                         free_moment, m0, d.radius_px);
 
-    if (d.area_px < min_area || d.area_px > max_area) {
-      if (stats) ++stats->rejected_area;
-      continue;
+    // Whole-marker gates; the first that fails names the rejection.
+    long* rejected = nullptr;
+    if (d.area_px > max_area) {
+      rejected = stats ? &stats->rejected_area : nullptr;
+      if (stats) ++*rejected;
+      continue;  // merged with something: no circle to fit
+    }
+    bool whole = true;
+    auto fail = [&](long DetectStats::*counter) {
+      if (whole && stats) rejected = &(stats->*counter);
+      whole = false;
+    };
+    if (d.area_px < min_area) fail(&DetectStats::rejected_area);
+    if (options.reject_border && at_border) {
+      fail(&DetectStats::rejected_border);
     }
     if (d.circularity < options.min_circularity) {
-      if (stats) ++stats->rejected_shape;
-      continue;
+      fail(&DetectStats::rejected_shape);
     }
     if (options.max_asymmetry > 0 && d.asymmetry > options.max_asymmetry) {
-      if (stats) ++stats->rejected_asymmetry;
-      continue;
+      fail(&DetectStats::rejected_asymmetry);
     }
     // The outline measure last: it costs more than the other gates.
-    d.edge_deficit_px = EdgeDeficit(samples, cx, cy, m0, d.radius_px);
-    if (options.max_edge_deficit_px > 0 &&
-        d.edge_deficit_px > options.max_edge_deficit_px) {
-      if (stats) ++stats->rejected_edge;
-      continue;
+    if (whole || options.fit_partial) {
+      d.edge_deficit_px = EdgeDeficit(samples, cx, cy, m0, d.radius_px);
+      if (options.max_edge_deficit_px > 0 &&
+          d.edge_deficit_px > options.max_edge_deficit_px) {
+        fail(&DetectStats::rejected_edge);
+      }
+    }
+    const bool want_fit =
+        options.fit_partial &&
+        (!whole || d.edge_deficit_px > options.fit_edge_deficit_px);
+    if (want_fit && d.area_px >= 0.3 * min_area) {
+      d.fit = FitOutline(samples, region.cols, region.rows, ox, oy, m0,
+                         prior_radius);
+    }
+    if (!whole) {
+      if (!d.fit.ok) {
+        if (rejected) ++*rejected;
+        if (stats && options.fit_partial) ++stats->rejected_partial;
+        continue;
+      }
+      d.partial = true;
+      d.pixel = d.fit.pixel;
+      d.radius_px = d.fit.radius_px;
+      d.sd_px = d.fit.sd_px;
+      if (stats) ++stats->partial;
     }
     bool duplicate = false;
     for (const Detection& e : *out) {
@@ -574,7 +708,7 @@ std::vector<Detection> MarkerDetector::Detect(
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   if (!windows) {
     const unsigned all = (1u << impl_->markers.legs.size()) - 1;
-    impl_->CoarseScan(bgr, image, all, &out, stats);
+    impl_->CoarseScan(bgr, image, all, 0.0, &out, stats);
   } else {
     for (const SearchWindow& w : *windows) {
       if (w.leg < 0 || w.leg >= static_cast<int>(impl_->markers.legs.size())) {
@@ -582,7 +716,7 @@ std::vector<Detection> MarkerDetector::Detect(
       }
       const cv::Rect r = w.rect & image;
       if (r.empty()) continue;
-      impl_->CoarseScan(bgr, r, 1u << w.leg, &out, stats);
+      impl_->CoarseScan(bgr, r, 1u << w.leg, w.radius_px, &out, stats);
     }
   }
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {
@@ -609,7 +743,9 @@ std::vector<Detection> DetectMarkers(const cv::Mat& bgr,
       << options.max_area_fraction << ' ' << options.min_circularity << ' '
       << options.max_asymmetry << ' ' << options.max_edge_deficit_px << ' '
       << static_cast<int>(options.weighting) << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
-      << options.reject_border << ' ' << options.refine_margin_px;
+      << options.reject_border << ' ' << options.refine_margin_px << ' '
+      << options.fit_partial << ' ' << options.min_visible_arc_deg << ' '
+      << options.fit_edge_deficit_px;
   if (!cached || cached_key != key.str()) {
     cached = std::make_unique<MarkerDetector>(markers, options);
     cached_key = key.str();

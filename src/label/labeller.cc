@@ -142,6 +142,8 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
                               ? Eigen::Vector2d(NAN, NAN)
                               : m[j].pixel;
       track->status[row] = m[j].status;
+      track->SetSd(row, m[j].status == MarkerStatus::kDetected ? m[j].sd_px
+                                                               : NAN);
     }
   }
 }

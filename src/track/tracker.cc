@@ -45,6 +45,7 @@ struct Blob {
     int frame;
     Vec2 pixel;
     double area, circularity, edge_deficit;
+    double sd_px;  // the detection's position sd
   };
   std::deque<Seen> history;  // measurements, oldest first
 };
@@ -457,7 +458,8 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     blob.circularity = 0.7 * blob.circularity + 0.3 * d.circularity;
     blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
     blob.history.push_back(
-        {frame, d.pixel, d.area_px, d.circularity, d.edge_deficit_px});
+        {frame, d.pixel, d.area_px, d.circularity, d.edge_deficit_px,
+         d.sd_px});
     while (static_cast<int>(blob.history.size()) > options.history_frames) {
       blob.history.pop_front();
     }
@@ -476,7 +478,7 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     if (options.history_frames > 0) {
       blob.history.push_back(
           {frame, blob.p, all[d].area_px, all[d].circularity,
-           all[d].edge_deficit_px});
+           all[d].edge_deficit_px, all[d].sd_px});
     }
     leg.blobs.push_back(std::move(blob));
   }
@@ -735,6 +737,7 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     if (tm.status == MarkerStatus::kDetected) continue;
     tm.pixel = px;
     tm.status = MarkerStatus::kDetected;
+    tm.sd_px = h.sd_px;
     tm.detection = -1;
     tm.radius_px = blob.radius;
     ++stats.backfilled;
@@ -1138,6 +1141,7 @@ const TrackerFrame& MarkerTracker::Update(
         s.area_seen = s.area;
         tm.pixel = d.pixel;
         tm.status = MarkerStatus::kDetected;
+        tm.sd_px = d.sd_px;
         tm.detection = s.det;
 
       } else {
@@ -1157,6 +1161,7 @@ const TrackerFrame& MarkerTracker::Update(
           tm.pixel = Vec2(NAN, NAN);
           tm.status = MarkerStatus::kLost;
         }
+        tm.sd_px = NAN;
         tm.detection = -1;
       }
       tm.radius_px = s.radius;

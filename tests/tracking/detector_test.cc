@@ -61,6 +61,45 @@ TEST(Detector, SubPixelCentroidOfBlurredNoisyDisc) {
   }
 }
 
+// The position sd follows size and contrast: smaller for a larger marker,
+// larger with more noise or less contrast, and covers the actual error.
+TEST(Detector, PositionSdFollowsSizeNoiseAndContrast) {
+  MarkerDetector detector(MarkerSet::Default(), DetectOptions());
+  auto sd_of = [&](double radius, double noise, const cv::Scalar& colour,
+                   double* worst_error) {
+    double sum = 0;
+    const int trials = 12;
+    for (int t = 0; t < trials; ++t) {
+      cv::Mat img(140, 180, CV_8UC3, kGrey);
+      const Eigen::Vector2d c(80.3 + 0.07 * t, 70.6 - 0.05 * t);
+      DrawDisc(&img, c, radius, colour);
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 0.6);
+      AddNoise(&img, noise, 300 + t);
+      const std::vector<Detection> d = detector.Detect(img);
+      EXPECT_EQ(d.size(), 1u);
+      if (d.empty()) return std::nan("");
+      EXPECT_TRUE(std::isfinite(d[0].sd_px));
+      EXPECT_GT(d[0].contrast, 0);
+      sum += d[0].sd_px;
+      *worst_error = std::max(*worst_error, (d[0].pixel - c).norm());
+    }
+    return sum / trials;
+  };
+  double worst = 0;
+  const double small = sd_of(5, 2, kGreen, &worst);
+  const double large = sd_of(15, 2, kGreen, &worst);
+  const double noisy = sd_of(5, 10, kGreen, &worst);
+  const double faint = sd_of(5, 10, cv::Scalar(80, 190, 80), &worst);
+  std::printf("sd_px: r5 %.3f, r15 %.3f, r5 noise 10 %.3f, faint %.3f; "
+              "worst error %.3f px\n", small, large, noisy, faint, worst);
+  EXPECT_LT(large, small);
+  EXPECT_GT(noisy, small);
+  EXPECT_GT(faint, noisy);
+  // 3 sd (per axis) cover every error, yet the sd stays small.
+  EXPECT_LT(worst, 3 * std::min({small, large, noisy, faint}) * M_SQRT2);
+  EXPECT_LT(small, 0.2);
+}
+
 TEST(Detector, ShapeAndSizeGatesRejectClutter) {
   MarkerDetector detector(MarkerSet::Default(), DetectOptions());
   cv::Mat img(400, 600, CV_8UC3, kGrey);
@@ -82,8 +121,16 @@ TEST(Detector, ShapeAndSizeGatesRejectClutter) {
   EXPECT_GT(stats.rejected_shape + stats.rejected_area, 0);
 }
 
+// Without the outline fit (DetectOptions::fit_partial, see
+// partial_marker_test.cc) the whole-marker gates reject partial blobs.
+DetectOptions WholeOnly() {
+  DetectOptions o;
+  o.fit_partial = false;
+  return o;
+}
+
 TEST(Detector, HalfCoveredMarkerIsRejectedAsLopsided) {
-  MarkerDetector detector(MarkerSet::Default(), DetectOptions());
+  MarkerDetector detector(MarkerSet::Default(), WholeOnly());
   cv::Mat img(120, 160, CV_8UC3, kGrey);
   DrawDisc(&img, {80.4, 60.2}, 9, kGreen);
   cv::rectangle(img, {80, 0}, {160, 120}, cv::Scalar(60, 45, 40), cv::FILLED);
@@ -97,9 +144,9 @@ TEST(Detector, HalfCoveredMarkerIsRejectedAsLopsided) {
 // whole marker is kept.
 TEST(Detector, MarkerWithAChordCutOffIsRejectedByItsOutline) {
   const MarkerSet markers = MarkerSet::Default();
-  DetectOptions no_gate;
+  DetectOptions no_gate = WholeOnly();
   no_gate.max_edge_deficit_px = 0;
-  MarkerDetector with(markers, DetectOptions()), without(markers, no_gate);
+  MarkerDetector with(markers, WholeOnly()), without(markers, no_gate);
   const double r = 9.0, depth = 2.0;  // ~10 % of the disc covered
   for (int t = 0; t < 8; ++t) {
     const double angle = t * M_PI / 4 + 0.3;
@@ -137,7 +184,7 @@ TEST(Detector, MarkerWithAChordCutOffIsRejectedByItsOutline) {
 }
 
 TEST(Detector, MarkerCutByTheImageBorderIsRejected) {
-  MarkerDetector detector(MarkerSet::Default(), DetectOptions());
+  MarkerDetector detector(MarkerSet::Default(), WholeOnly());
   cv::Mat img(120, 160, CV_8UC3, kGrey);
   DrawDisc(&img, {3.0, 60.0}, 8, kGreen);
   DetectStats stats;

@@ -19,6 +19,10 @@ namespace {
 constexpr double kMaxCentroidRmsePx = 0.3;
 constexpr double kMinRecall = 0.99;
 constexpr double kMaxDetectedErrorPx = 2.0;
+// The detector's sd_px against the actual errors (issue 11): within a
+// factor 2 either way, so the solver weighs rows about right.
+constexpr double kMinNormalisedError = 0.5;
+constexpr double kMaxNormalisedError = 2.0;
 
 struct Clip {
   SynthOptions options;
@@ -98,6 +102,11 @@ class TrackVideoTest : public ::testing::Test {
     // part as drawn) are predicted or lost, never detected.
     EXPECT_EQ(s.hidden_detected, 0) << name;
     EXPECT_EQ(r.report.legs_found.size(), 2u) << name;
+    // Every detected row has its position sd, and it is the error's: the
+    // normalised error sqrt(mean(e^2 / 2 sd^2)) near 1.
+    EXPECT_EQ(s.without_sd, 0) << name;
+    EXPECT_GT(s.normalised_error, kMinNormalisedError) << name;
+    EXPECT_LT(s.normalised_error, kMaxNormalisedError) << name;
     return s;
   }
 
@@ -215,9 +224,10 @@ TEST_F(TrackVideoTest, CommandWritesTracksReportAndMarkerSet) {
   EXPECT_EQ(tracks.num_frames(), clip.options.frames);
   EXPECT_EQ(tracks.markers.size(), 6u);
   const std::string csv = testing::ReadText(out / "tracks2d.csv");
-  EXPECT_EQ(csv.rfind("frame,time_s,leg,joint,u,v,status\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("frame,time_s,leg,joint,u,v,status,sd_px\n", 0), 0u);
   const testing::TrackScore s = testing::ScoreTracks(clip.truth, tracks);
   EXPECT_GE(s.recall(), kMinRecall);
+  EXPECT_EQ(s.without_sd, 0);  // sd_px read back for every detected row
   const MarkerSet used = MarkerSet::Load(out / "markers.yml");
   ASSERT_EQ(used.legs.size(), 2u);
   EXPECT_EQ(used.legs[1].colour.hue_min, MarkerSet::Default().legs[1].colour.hue_min);

@@ -76,6 +76,12 @@ struct TrackScore {
   int hidden_detected = 0;    // hidden in the truth yet `detected`
   int hidden_covered_detected = 0;  // ... with part of the disc covered
   int hidden_fifth_covered_detected = 0;  // ... with >= 20 % covered
+  // Of the recalled rows: those without a finite sd_px, the RMS of sd_px,
+  // and the normalised error sqrt(mean(e^2 / (2 sd^2))) (e is the 2D
+  // error, sd_px per axis: 1 when the sd is right).
+  int without_sd = 0;
+  double sd_rms_px = 0;
+  double normalised_error = 0;
   double recall() const { return visible ? double(recalled) / visible : 0; }
   std::string ToString() const {
     std::ostringstream s;
@@ -84,14 +90,17 @@ struct TrackScore {
       << identity_switches << ", rows > 2 px " << far_rows
       << ", hidden detected " << hidden_detected << " (covered "
       << hidden_covered_detected << ", >= 20% covered "
-      << hidden_fifth_covered_detected << ")";
+      << hidden_fifth_covered_detected << "), sd_px rms " << sd_rms_px
+      << " (error / sd " << normalised_error << ", rows without sd "
+      << without_sd << ")";
     return s.str();
   }
 };
 
 inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
   TrackScore score;
-  double sum2 = 0;
+  double sum2 = 0, sd2 = 0, z2 = 0;
+  int with_sd = 0;
   const Tracks2D& t2 = truth.truth2d;
   for (size_t m = 0; m < t2.markers.size(); ++m) {
     const MarkerTrack& tm = t2.markers[m];
@@ -108,6 +117,14 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
       if (visible) {
         ++score.recalled;
         sum2 += e * e;
+        const double sd = em->Sd(f);
+        if (std::isfinite(sd) && sd > 0) {
+          sd2 += sd * sd;
+          z2 += e * e / (2 * sd * sd);
+          ++with_sd;
+        } else {
+          ++score.without_sd;
+        }
       } else {
         ++score.hidden_detected;
         score.hidden_covered_detected += truth.visible_fraction[m][f] < 1.0;
@@ -124,6 +141,8 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
     }
   }
   score.rmse_px = score.recalled ? std::sqrt(sum2 / score.recalled) : 0;
+  score.sd_rms_px = with_sd ? std::sqrt(sd2 / with_sd) : 0;
+  score.normalised_error = with_sd ? std::sqrt(z2 / with_sd) : 0;
   return score;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Labelled 2D marker tracks: the output of tracking and the input of the
-// solver (`tracks2d.csv`: frame,time_s,leg,joint,u,v,status).
+// solver (`tracks2d.csv`: frame,time_s,leg,joint,u,v,status,sd_px).
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,19 @@ struct MarkerTrack {
   std::string joint;  // "waist", "knee", "ankle", ...
   std::vector<Eigen::Vector2d> pixel;  // distorted image pixels; NaN if lost
   std::vector<MarkerStatus> status;
+  // Position sd of a detected row, pixels, per image axis (the detector's:
+  // a whole marker's from its size and contrast, a partly covered one's
+  // from its circle fit); NaN when unknown or not detected. May be shorter
+  // than `pixel` (rows built without it): read it through Sd().
+  std::vector<double> sd_px;
+  double Sd(int row) const {
+    return row >= 0 && row < static_cast<int>(sd_px.size()) ? sd_px[row]
+                                                            : NAN;
+  }
+  void SetSd(int row, double sd) {
+    if (row >= static_cast<int>(sd_px.size())) sd_px.resize(row + 1, NAN);
+    if (row >= 0) sd_px[row] = sd;
+  }
 };
 
 struct Tracks2D {
@@ -40,9 +54,10 @@ struct Tracks2D {
   MarkerTrack& AddMarker(const std::string& leg, const std::string& joint);
 };
 
-// Reads `frame,leg,joint,u,v[,time_s,status]`. Missing time_s: from `fps`
-// when > 0, else frame index. Missing status: `detected` when u,v finite,
-// else `lost`. Throws InputError naming the file and line.
+// Reads `frame,leg,joint,u,v[,time_s,status,sd_px]`. Missing time_s: from
+// `fps` when > 0, else frame index. Missing status: `detected` when u,v
+// finite, else `lost`. Missing sd_px (older files): NaN. Throws InputError
+// naming the file and line.
 Tracks2D ReadTracksCsv(const std::string& path, double fps = 0.0);
 void WriteTracksCsv(const std::string& path, const Tracks2D& tracks);
 

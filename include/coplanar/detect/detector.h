@@ -11,6 +11,7 @@
 // bounding box (exact HSV test, components, moments, weighted centroid).
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -70,8 +71,24 @@ struct DetectOptions {
   // Intensity weighting: chroma below this fraction of the blob's interior
   // chroma weighs 0 (keeps background noise out of the centroid).
   double weight_floor = 0.2;
-  // Reject blobs that touch the image border (cut markers are biased).
+  // Reject blobs that touch the image border as whole markers (their
+  // centroid is biased); with fit_partial they are measured by their
+  // outline's circle instead.
   bool reject_border = true;
+  // Partly covered markers (issue 11): a blob that fails the whole-marker
+  // gates above (roundness, symmetry, outline) or touches the image border
+  // is measured by a robust circle fit to the visible part of its outline
+  // (see circle_fit.h), its radius tied to the marker's recent size when
+  // the search window gives it, and reported with Detection::partial set
+  // and the fit's sd. false = such blobs are rejected (as before).
+  bool fit_partial = false;
+  // Partial blobs whose outline's inliers span less than this arc are
+  // rejected: too little of the circle to fix its centre, degrees.
+  double min_visible_arc_deg = 90.0;
+  // Whole blobs whose outline deficit exceeds this also get the circle fit
+  // as an alternative (Detection::fit), for the tracker to use when it
+  // judges them partly covered; pixels.
+  double fit_edge_deficit_px = 0.3;
   // Pixels added around each coarse blob before refining it.
   int refine_margin_px = 3;
   void Check() const;  // throws InputError naming the bad field and value
@@ -81,6 +98,19 @@ struct DetectOptions {
 struct SearchWindow {
   int leg = 0;  // index into MarkerSet::legs
   cv::Rect rect;
+  // The marker's expected radius there (the tracker's running radius),
+  // pixels; ties the radius of a partial marker's circle fit. 0 = unknown.
+  double radius_px = 0.0;
+};
+
+// Circle fitted to the visible part of a blob's outline.
+struct OutlineFit {
+  bool ok = false;
+  Eigen::Vector2d pixel{NAN, NAN};  // circle centre, distorted pixels
+  double radius_px = 0.0;
+  double sd_px = NAN;            // centre sd per axis, pixels
+  double visible_arc_deg = 0.0;  // arc of the outline that fits the circle
+  double covered = 0.0;  // 1 - blob area / circle area, clamped to 0..1
 };
 
 struct Detection {
@@ -91,6 +121,17 @@ struct Detection {
   double circularity = 0.0; // see DetectOptions::min_circularity
   double asymmetry = 0.0;   // see DetectOptions::max_asymmetry
   double edge_deficit_px = 0.0;  // see DetectOptions::max_edge_deficit_px
+  // Contrast: the interior colour's chroma above the weight floor (grey
+  // levels; 1 weight unit = this much chroma).
+  double contrast = 0.0;
+  // Position sd of `pixel`, pixels, per image axis (see PositionSd).
+  double sd_px = NAN;
+  // A partly covered or border-cut marker: `pixel`, `radius_px` and
+  // `sd_px` are those of `fit` (its circle), `area_px` what is visible.
+  bool partial = false;
+  // The circle fit: for partial blobs, and for whole ones whose outline
+  // deficit exceeds DetectOptions::fit_edge_deficit_px (else !fit.ok).
+  OutlineFit fit;
 };
 
 // Counts of what the gates removed in one call (for reports and tests).
@@ -101,6 +142,8 @@ struct DetectStats {
   long rejected_asymmetry = 0;
   long rejected_edge = 0;      // outline cut (max_edge_deficit_px)
   long rejected_border = 0;
+  long partial = 0;            // blobs measured by their outline's circle
+  long rejected_partial = 0;   // ... whose fit failed or arc was too short
   long pixels_scanned = 0;    // coarse samples classified
   long coarse_components = 0; // connected components of the coarse scan
 };
@@ -141,6 +184,14 @@ std::vector<Detection> DetectMarkers(
 // DetectOptions::max_edge_deficit_px), pixels.
 double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
                    double cx, double cy, double m0, double radius);
+
+// Per-axis sd (pixels) of a weighted centroid over a marker of `radius`
+// and weight m0 (pixels^2): the noise of the free (unclamped) weights,
+// sd `weight_noise` each (the interior chroma's sd / contrast), over their
+// spread `free_moment` (sum of dx^2 + dy^2 about the centroid, pixels^2),
+// and the outline's quantisation (~0.2 px per outline pixel / sqrt(pi r)).
+double PositionSd(double weight_noise, double free_moment, double m0,
+                  double radius);
 
 // Exact OpenCV 8-bit HSV of one BGR pixel (hue 0..180, s and v 0..255).
 void BgrToHsv(int b, int g, int r, int* h, int* s, int* v);

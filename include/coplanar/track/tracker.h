@@ -127,6 +127,7 @@ struct TrackedMarker {
   MarkerStatus status = MarkerStatus::kLost;
   int detection = -1;     // index into the frame's detections when detected
   double radius_px = 0.0;  // running marker radius (0 until first seen)
+  double sd_px = NAN;      // the detection's position sd when detected
 };
 
 // One frame's result: legs[leg][joint] in MarkerSet order.
