@@ -78,6 +78,12 @@ int RunSynth(int argc, char** argv) {
               "pelvis obliquity amplitude, degrees");
   p.AddOption("hip-adduction", &o.gait.hip_adduction_deg,
               "hip ab/adduction amplitude, degrees");
+  p.AddFlag("running", &o.gait.running,
+            "run instead of walk (give --cadence ~170, --speed ~3.5, "
+            "--knee-peak 100-130, --hip-range ~55)");
+  p.AddOption("arm-swing", &o.arm_swing_deg,
+              "arms swinging against the legs, amplitude in degrees (0 = no "
+              "arms); the near arm passes over the near waist marker");
   p.AddOption("phase", &o.gait.phase,
               "right leg's gait phase at frame 0, cycles");
   p.AddOption("motion", &motion_file,

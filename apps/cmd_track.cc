@@ -15,7 +15,7 @@ namespace {
 int RunTrack(int argc, char** argv) {
   TrackVideoOptions o;
   std::string video, out, markers_file, weighting = "intensity";
-  bool quiet = false, full_frame = false, flag_only = false;
+  bool quiet = false, full_frame = false, flag_only = false, drop = false;
   ArgParser p("track",
               "Detect, track and label the coloured leg markers of VIDEO and "
               "write tracks2d.csv (frame,time_s,leg,joint,u,v,status,sd_px), "
@@ -47,8 +47,11 @@ int RunTrack(int argc, char** argv) {
   p.AddFlag("full-frame", &full_frame,
             "search the whole frame every frame (no windows around the "
             "predictions)");
+  p.AddFlag("drop-implausible", &drop,
+            "set the markers of implausible frames to lost (default: only "
+            "flag them in the report)");
   p.AddFlag("flag-only", &flag_only,
-            "keep the markers of implausible frames (only flag them)");
+            "only flag implausible frames (the default; kept for scripts)");
   p.AddOption("threads", &o.decode_threads, "decoder threads; 0 = automatic");
   p.AddFlag("allow-truncated", &o.allow_truncated,
             "read a video that ends before its container's frame count "
@@ -62,7 +65,7 @@ int RunTrack(int argc, char** argv) {
   if (!markers_file.empty()) o.markers = MarkerSet::Load(markers_file);
   o.detect.weighting = CentroidWeightingFromString(weighting, "--centroid");
   o.search_windows = !full_frame;
-  o.label.drop_implausible = !flag_only;
+  o.label.drop_implausible = drop && !flag_only;
   o.progress = !quiet;
   o.Check();
 

@@ -691,8 +691,15 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     }
     bool duplicate = false;
     for (const Detection& e : *out) {
-      duplicate = duplicate ||
-                  (e.leg == leg && (e.pixel - d.pixel).squaredNorm() < 0.25);
+      // The same blob found from two overlapping search windows (a partial
+      // one's circle may differ with the window's radius): two markers of
+      // a leg are never within half a radius.
+      const double near =
+          e.partial || d.partial
+              ? std::max(0.5, 0.5 * std::min(e.radius_px, d.radius_px))
+              : 0.5;
+      duplicate = duplicate || (e.leg == leg && (e.pixel - d.pixel).squaredNorm() <
+                                                    near * near);
     }
     if (!duplicate) out->push_back(d);
   }

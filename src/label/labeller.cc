@@ -69,8 +69,10 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
     auto detected = [&](int j) {
       return m[j].status == MarkerStatus::kDetected;
     };
-    // Vertical order between two placed joints i < k (i above k).
-    auto inverted = [&](int i, int k) {
+    // Vertical order between two placed joints i < k (i above k); the last
+    // joint may rise above the one before it (running swing, stairs).
+    auto inverted = [&](int i, int k, bool detected_pair = true) {
+      if (detected_pair && i == n - 2 && k == n - 1) return false;
       const double length = (m[i].pixel - m[k].pixel).norm();
       return m[k].pixel.y() < m[i].pixel.y() - options_.order_tolerance * length;
     };
@@ -81,7 +83,7 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
       bool bad = false;
       for (int k = 0; k < n && !bad; ++k) {
         if (k == j || !placed(k)) continue;
-        bad = k < j ? inverted(k, j) : inverted(j, k);
+        bad = k < j ? inverted(k, j, false) : inverted(j, k, false);
       }
       if (bad) {
         m[j].status = MarkerStatus::kLost;

@@ -192,6 +192,15 @@ TrackVideoResult TrackVideo(const std::string& video_path,
     if (on_frame) on_frame(frame, tracks);
     if (progress) progress->Update(row + 1);
   }
+  // Joints back in the last frames, confirmed at the end (with backfill).
+  tracker.Finish();
+  if (tracker.first_revised_frame() >= 0) {
+    for (int r = tracker.first_revised_frame(); r < tracks.num_frames(); ++r) {
+      if (const TrackerFrame* past = tracker.Recent(r)) {
+        labeller.Label(r, *past, &tracks);
+      }
+    }
+  }
   if (progress) progress->Finish();
   if (tracks.num_frames() == 0) {
     ThrowInputError(video_path, "no frames could be decoded");

@@ -125,6 +125,10 @@ void SynthOptions::Check() const {
                        "' must have joints waist, knee, ankle for synth");
     }
   }
+  if (!(arm_swing_deg >= 0 && arm_swing_deg <= 60)) {
+    ThrowBadOption("SynthOptions.arm_swing_deg", arm_swing_deg,
+                   "need 0 .. 60 deg (0 = no arms)");
+  }
   if (!(marker_radius_m > 0.002 && marker_radius_m < 0.2))
     Bad("marker-radius", marker_radius_m, "must be in (0.002, 0.2) m");
   if (!(noise_sigma >= 0 && noise_sigma <= 40))
@@ -164,6 +168,7 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
   truth.poses = options.motion == MotionSource::kMocap
                     ? MocapPoses(options)
                     : ParametricPoses(options);
+  AddArms(options, &truth.poses);
   const int n = static_cast<int>(truth.poses.size());
   const auto map = SynthMarkerMap(options);
   const Clutter clutter = ParseClutter(options.clutter);
@@ -187,6 +192,7 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
   const size_t num_markers = map.size();
   truth.visible_fraction.assign(num_markers, std::vector<double>(n, 0.0));
   truth.radius_px.assign(num_markers, std::vector<double>(n, 0.0));
+  truth.centre_visible.assign(num_markers, std::vector<char>(n, 0));
   for (JointTrajectory& j : truth.truth.joints) {
     j.camera.assign(n, Eigen::Vector3d::Constant(std::nan("")));
     j.window.assign(n, -1);
@@ -256,6 +262,14 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
         }
         truth.visible_fraction[m][f] =
             1.0 - covered / static_cast<double>(samples.size());
+        bool centre = x.z() > 1e-3 && p.a.x() >= 0 && p.a.y() >= 0 &&
+                      p.a.x() <= options.width - 1 &&
+                      p.a.y() <= options.height - 1;
+        for (size_t k : near) {
+          if (!centre) break;
+          centre = !Overlaps(prims[k], p.a, 0.0, kDrawnGrowthPx);
+        }
+        truth.centre_visible[m][f] = centre;
       }
       if (truth.visible_fraction[m][f] < 1.0 - kHiddenCoverFraction) {
         visible = false;
@@ -290,14 +304,16 @@ void WriteTruthCsv(const std::string& path, const SynthTruth& truth) {
 
 void WriteTruth2dCsv(const std::string& path, const SynthTruth& truth) {
   OutputFile out(path);
-  out << "frame,time_s,leg,joint,u,v,visible\n";
+  out << "frame,time_s,leg,joint,u,v,visible,covered\n";
   const Tracks2D& t = truth.truth2d;
   for (int f = 0; f < t.num_frames(); ++f) {
-    for (const MarkerTrack& m : t.markers) {
+    for (size_t i = 0; i < t.markers.size(); ++i) {
+      const MarkerTrack& m = t.markers[i];
       out << t.frame[f] << ',' << CsvNumber(t.time_s[f], 9) << ',' << m.leg
           << ',' << m.joint << ',' << CsvNumber(m.pixel[f].x(), 10) << ','
           << CsvNumber(m.pixel[f].y(), 10) << ','
-          << (m.status[f] == MarkerStatus::kDetected ? 1 : 0) << '\n';
+          << (m.status[f] == MarkerStatus::kDetected ? 1 : 0) << ','
+          << CsvNumber(1.0 - truth.visible_fraction[i][f], 4) << '\n';
     }
   }
   out.Close();

@@ -26,6 +26,8 @@ inline double FloorY(const SynthOptions& options) {
 // Poses in the camera frame, one per frame; index 0 = right, 1 = left leg.
 std::vector<SynthPose> ParametricPoses(const SynthOptions& options);
 std::vector<SynthPose> MocapPoses(const SynthOptions& options);
+// Arms swinging against the legs (SynthOptions::arm_swing_deg > 0).
+void AddArms(const SynthOptions& options, std::vector<SynthPose>* poses);
 // Applies camera_from_world to every point of a world-frame pose.
 void ToCamera(const Eigen::Matrix3d& camera_from_world, SynthPose* pose);
 

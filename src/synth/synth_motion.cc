@@ -32,6 +32,20 @@ struct LegAngles {
 };
 LegAngles GaitAngles(double p, const GaitOptions& g) {
   LegAngles a;
+  if (g.running) {
+    // Running (after Novacheck 1998, "The biomechanics of running"):
+    // contact at 0, toe-off at ~0.35; hip flexion peaks late in swing,
+    // extension at toe-off; the knee flexes ~40 deg in stance (absorbing
+    // the landing) and to its peak in mid swing; the ankle dorsiflexes in
+    // stance and plantarflexes at toe-off.
+    a.hip = 15.0 + 0.5 * g.hip_flexion_range_deg *
+                       std::cos(2 * M_PI * (p - 0.85));
+    const double swing = std::max(0.0, g.knee_flexion_peak_deg - 18.0);
+    a.knee = 18.0 + 22.0 * Bump(p, 0.15, 0.07) + swing * Bump(p, 0.62, 0.13);
+    a.ankle = 15.0 * Bump(p, 0.15, 0.08) - 22.0 * Bump(p, 0.38, 0.06) +
+              5.0 * Bump(p, 0.75, 0.1);
+    return a;
+  }
   // Peak flexion late in swing, peak extension before toe-off.
   a.hip = 7.0 + 0.5 * g.hip_flexion_range_deg * std::cos(2 * M_PI * (p - 0.95));
   // Loading-response hump and the big swing hump.
@@ -164,6 +178,40 @@ std::vector<SynthPose> ParametricPoses(const SynthOptions& options) {
     ToCamera(camera_from_world, &pose);
   }
   return poses;
+}
+
+void AddArms(const SynthOptions& options, std::vector<SynthPose>* poses) {
+  if (!(options.arm_swing_deg > 0)) return;
+  constexpr double kShoulderOut = 0.20;  // from the spine, metres
+  constexpr double kUpperArm = 0.30, kForearm = 0.32;  // hand included
+  constexpr double kThighSwing = 20.0;  // thigh angle giving a full arm swing
+  for (SynthPose& pose : *poses) {
+    if (pose.legs.size() < 2) continue;
+    const Eigen::Vector3d up = (pose.torso_top - pose.pelvis).normalized();
+    const Eigen::Vector3d right = pose.walker_right;
+    const Eigen::Vector3d forward = up.cross(right).normalized();
+    pose.arms.resize(2);
+    for (int side = 0; side < 2; ++side) {
+      const SynthPose::Leg& l = pose.legs[side];
+      const Eigen::Vector3d thigh = l.knee - l.hip;
+      const double thigh_deg =
+          std::atan2(thigh.dot(forward), -thigh.dot(up)) / kDeg;
+      // The arm swings against its own side's leg.
+      const double swing =
+          -options.arm_swing_deg *
+          std::clamp(thigh_deg / kThighSwing, -1.5, 1.5);
+      const Eigen::Matrix3d about_right_upper = Rot(right, swing);
+      const Eigen::Matrix3d about_right_fore =
+          Rot(right, swing + 20.0 + 0.5 * std::max(0.0, swing));
+      SynthPose::Arm& a = pose.arms[side];
+      a.shoulder = pose.torso_top + (side == 0 ? 1.0 : -1.0) * kShoulderOut *
+                                        right;
+      // Rot about `right` turns down towards forward for positive angles
+      // (as hip flexion does in GaitAngles).
+      a.elbow = a.shoulder + kUpperArm * (about_right_upper * -up);
+      a.hand = a.elbow + kForearm * (about_right_fore * -up);
+    }
+  }
 }
 
 }  // namespace coplanar::synth_internal

@@ -19,6 +19,8 @@ constexpr double kFootRadiusHeel = 0.036, kFootRadiusToe = 0.028;
 constexpr double kTorsoHalfWidth = 0.17, kTorsoHalfDepth = 0.11;
 constexpr double kTorsoBottomAboveHip = 0.07;
 constexpr double kHeadRadius = 0.11;
+constexpr double kUpperArmRadius = 0.045, kElbowRadius = 0.038;
+constexpr double kHandRadius = 0.04;
 const cv::Scalar kTrousers(88, 66, 52);
 const cv::Scalar kShoes(34, 32, 30);
 const cv::Scalar kShirt(168, 122, 74);
@@ -175,11 +177,28 @@ std::vector<Prim> BuildScene(const SynthPose& pose, const Camera& camera,
       prims.push_back(stripe);
     }
   };
+  // Arms: the far one behind the torso, the near one in front of all.
+  int near_arm = -1;
+  if (pose.arms.size() == 2) {
+    near_arm = pose.arms[0].shoulder.z() < pose.arms[1].shoulder.z() ? 0 : 1;
+  }
+  auto add_arm = [&](int side, bool far) {
+    const SynthPose::Arm& a = pose.arms[side];
+    const double shade = far ? 0.78 : 1.0;
+    prims.push_back(Capsule(camera, a.shoulder, a.elbow, kUpperArmRadius,
+                            kElbowRadius, kShirt * shade, -1));
+    prims.push_back(Capsule(camera, a.elbow, a.hand, kElbowRadius,
+                            kHandRadius, kSkin * shade, -1));
+  };
   for (int k = 0; k < num_legs; ++k) {
-    if (k == num_legs / 2) add_body();
+    if (k == num_legs / 2) {
+      if (near_arm >= 0) add_arm(1 - near_arm, true);
+      add_body();
+    }
     add_leg(order[k], k < num_legs / 2);
   }
   if (num_legs < 2) add_body();
+  if (near_arm >= 0) add_arm(near_arm, false);
   return prims;
 }
 

@@ -16,6 +16,9 @@ namespace {
 // (acquisition asks 2 % of every marker of a chain too).
 constexpr double kReacquireMotion = 0.05;
 constexpr double kReacquireMotionMin = 0.02;
+// A partly covered blob's circle has the marker's radius within this
+// fraction (the fit ties it to the radius given in the search window).
+constexpr double kPartialRadiusTolerance = 0.25;
 
 using Vec2 = Eigen::Vector2d;
 
@@ -46,6 +49,7 @@ struct Blob {
     Vec2 pixel;
     double area, circularity, edge_deficit;
     double sd_px;  // the detection's position sd
+    bool partial;  // measured by its outline's circle (partly covered)
   };
   std::deque<Seen> history;  // measurements, oldest first
 };
@@ -330,9 +334,34 @@ struct MarkerTracker::Impl {
 
   void AssociateBlobs(Leg& leg, const std::vector<Detection>& all,
                       const std::vector<int>& dets);
-  void AcceptMeasurements(Leg& leg, const std::vector<Detection>& all);
-  void Rebind(int leg_index, const std::vector<Detection>& all);
-  bool RigidHistory(int leg_index, const Blob& blob, int j) const;
+  void AcceptMeasurements(Leg& leg, std::vector<Detection>& all);
+  // Whether a blob measured by its outline's circle (Detection::fit) is
+  // this marker partly covered: the circle's radius is the marker's.
+  bool PartialOk(const Leg& leg, const Slot& s, const OutlineFit& fit) const {
+    if (!fit.ok) return false;
+    const double radius = s.radius > 0 ? s.radius : MeanRadius(leg);
+    if (!(radius > 0)) return false;
+    return std::abs(fit.radius_px / radius - 1) <= kPartialRadiusTolerance;
+  }
+  // Whether detection d is joint s's measurement by its shape: whole, or
+  // partly covered and measured by its circle (then d becomes the
+  // circle's measurement).
+  bool MeasurementOk(const Leg& leg, const Slot& s, Detection& d) const {
+    if (d.partial) return PartialOk(leg, s, d.fit);
+    if (ShapeOk(leg, s, d)) return true;
+    if (!PartialOk(leg, s, d.fit)) return false;
+    d.partial = true;
+    d.pixel = d.fit.pixel;
+    d.radius_px = d.fit.radius_px;
+    d.sd_px = d.fit.sd_px;
+    return true;
+  }
+  void Rebind(int leg_index, std::vector<Detection>& all);
+  // ... over at least `frames` earlier frames.
+  bool RigidHistory(int leg_index, const Blob& blob, int j, int frames) const;
+  // Finish(): the stream has ended (see MarkerTracker::Finish).
+  bool finishing = false;
+  std::vector<Detection> last_detections;  // the last frame's (as measured)
   double LegMotionSince(int leg_index, int f, const std::vector<bool>& measured,
                         const std::vector<Detection>& all) const;
   // A borrowed link follows the other leg's, scaled by the ratio of a link
@@ -453,13 +482,15 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     blob.p = blob.last = d.pixel;
     blob.misses = 0;
     ++blob.hits;
-    blob.radius = 0.7 * blob.radius + 0.3 * d.radius_px;
-    blob.area = 0.7 * blob.area + 0.3 * d.area_px;
-    blob.circularity = 0.7 * blob.circularity + 0.3 * d.circularity;
+    if (!d.partial) {  // a partial blob's area and shape are not the marker's
+      blob.radius = 0.7 * blob.radius + 0.3 * d.radius_px;
+      blob.area = 0.7 * blob.area + 0.3 * d.area_px;
+      blob.circularity = 0.7 * blob.circularity + 0.3 * d.circularity;
+    }
     blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
     blob.history.push_back(
         {frame, d.pixel, d.area_px, d.circularity, d.edge_deficit_px,
-         d.sd_px});
+         d.sd_px, d.partial});
     while (static_cast<int>(blob.history.size()) > options.history_frames) {
       blob.history.pop_front();
     }
@@ -478,7 +509,7 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     if (options.history_frames > 0) {
       blob.history.push_back(
           {frame, blob.p, all[d].area_px, all[d].circularity,
-           all[d].edge_deficit_px, all[d].sd_px});
+           all[d].edge_deficit_px, all[d].sd_px, all[d].partial});
     }
     leg.blobs.push_back(std::move(blob));
   }
@@ -522,7 +553,7 @@ bool MarkerTracker::Impl::LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
 }
 
 void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
-                                             const std::vector<Detection>& all) {
+                                             std::vector<Detection>& all) {
   const int n = static_cast<int>(leg.slots.size());
   std::vector<Vec2> pos(n);
   std::vector<bool> have(n, false);
@@ -533,10 +564,23 @@ void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
     if (s.blob < 0) continue;
     const Blob* blob = FindBlob(leg, s.blob);
     if (!blob || blob->det < 0) continue;
-    const Detection& d = all[blob->det];
-    if (!ShapeOk(leg, s, d)) {
+    Detection& d = all[blob->det];
+    const bool was_partial = d.partial;
+    if (!MeasurementOk(leg, s, d)) {
       ++stats.refused_partial;
       continue;
+    }
+    if (d.partial && !was_partial) {
+      ++stats.measured_partial;
+      Blob* b = FindBlob(leg, s.blob);
+      if (b && !b->history.empty() && b->history.back().frame == frame) {
+        b->history.back().pixel = d.pixel;
+        b->history.back().sd_px = d.sd_px;
+        b->history.back().partial = true;
+      }
+      if (b) b->p = b->last = d.pixel;
+    } else if (d.partial) {
+      ++stats.measured_partial;
     }
     pos[j] = d.pixel;
     have[j] = true;
@@ -601,7 +645,7 @@ double MarkerTracker::Impl::LegMotionSince(
 // links to the neighbours detected in those frames (a rigid leg), over at
 // least two frames besides the current one.
 bool MarkerTracker::Impl::RigidHistory(int leg_index, const Blob& blob,
-                                       int j) const {
+                                       int j, int frames) const {
   const Leg& leg = legs[leg_index];
   const int n = static_cast<int>(leg.slots.size());
   int checked = 0;
@@ -633,7 +677,7 @@ bool MarkerTracker::Impl::RigidHistory(int leg_index, const Blob& blob,
     }
     checked += any;
   }
-  return checked >= 2;
+  return checked >= frames;
 }
 
 namespace {
@@ -718,16 +762,20 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     }
     const double loss =
         (1 - h.circularity / circ) + 0.5 * (1 - h.area / area_near(f));
-    if (options.partial_shape_loss > 0 &&
+    // A partly covered blob measured by its circle is filled in as such;
+    // the shape tests are for centroids.
+    if (h.partial) {
+      // (its circle's radius was checked against the blob's when measured)
+    } else if (options.partial_shape_loss > 0 &&
         loss > ShapeTolerance(std::sqrt(area_near(f) / M_PI))) {
       continue;
     }
-    if (options.returning_cover_score > 0 && ref_area > 0 &&
+    if (!h.partial && options.returning_cover_score > 0 && ref_area > 0 &&
         CoverScore(h.area, h.circularity, h.edge_deficit, ref_area,
                    ref_circ) > options.returning_cover_score) {
       continue;
     }
-    if (ref_area > 0) {
+    if (ref_area > 0 && !h.partial) {
       ref_area = 0.5 * ref_area + 0.5 * h.area;
       ref_circ = 0.8 * ref_circ + 0.2 * h.circularity;
     }
@@ -746,7 +794,7 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
 }
 
 void MarkerTracker::Impl::Rebind(int leg_index,
-                                 const std::vector<Detection>& all) {
+                                 std::vector<Detection>& all) {
   Leg& leg = legs[leg_index];
   const int n = static_cast<int>(leg.slots.size());
   // Positions this frame: accepted measurements, else predictions.
@@ -777,8 +825,13 @@ void MarkerTracker::Impl::Rebind(int leg_index,
     for (size_t b = 0; b < leg.blobs.size(); ++b) {
       const Blob& blob = leg.blobs[b];
       if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
-      const Detection& d = all[blob.det];
-      if (!ShapeOk(leg, s, d)) continue;
+      Detection& d = all[blob.det];
+      // A predicted joint may take a partly covered blob (measured by its
+      // circle); a lost one only a whole marker.
+      if (s.has_pos ? !MeasurementOk(leg, s, d)
+                    : d.partial || !ShapeOk(leg, s, d)) {
+        continue;
+      }
       double cost;
       if (s.has_pos) {
         // A predicted joint: near its prediction, and moving like it (a
@@ -805,10 +858,13 @@ void MarkerTracker::Impl::Rebind(int leg_index,
         // moved kReacquireMotionMin of the chain length since it appeared
         // (a knee in stance moves slowly), and it or one of the leg's
         // joints measured now and then kReacquireMotion.
-        if (blob.hits < options.confirm_frames) continue;
+        // At the end of the stream (Finish) a joint back in the last frames
+        // cannot wait for more: one frame will do, its links held tighter.
+        const bool short_history = blob.hits < options.confirm_frames;
+        if (short_history && !finishing) continue;
         if (blob.birth_frame < s.last_seen) continue;
         const double chain = ChainLength(leg);
-        if (chain > 0 &&
+        if (chain > 0 && !short_history &&
             (blob.moved < kReacquireMotionMin * chain ||
              std::max(blob.moved, LegMotionSince(leg_index, blob.birth_frame,
                                                  measured, all)) <
@@ -840,7 +896,7 @@ void MarkerTracker::Impl::Rebind(int leg_index,
             // was last seen: its length must lie in the range the link was
             // seen at (relative to the markers' size, i.e. depth).
             const int link = std::min(j, k);
-            ok = LinkFits(leg, link, length, scale, options.link_tolerance);
+            ok = LinkFits(leg, link, length, scale, options.link_tolerance * (short_history ? 0.6 : 1.0));
             cost += std::abs(length - leg.link[link]) / leg.link[link] /
                     options.link_tolerance;
             ++constraints;
@@ -856,7 +912,10 @@ void MarkerTracker::Impl::Rebind(int leg_index,
           }
         }
         if (!ok || constraints == 0) continue;
-        if (!RigidHistory(leg_index, blob, j)) continue;
+        if (!RigidHistory(leg_index, blob, j,
+                          short_history ? blob.hits - 1 : 2)) {
+          continue;
+        }
       }
       choices.push_back({cost, j, b});
     }
@@ -894,6 +953,7 @@ void MarkerTracker::Impl::Acquire(int leg_index,
     const Blob& blob = leg.blobs[b];
     if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
     if (blob.hits < options.confirm_frames || blob.residual > 0.5) continue;
+    if (all[blob.det].partial) continue;  // a chain is found from whole markers
     cand.push_back(b);
   }
   if (cand.size() < 2) return;
@@ -1076,8 +1136,11 @@ void MarkerTracker::Impl::Acquire(int leg_index,
 }
 
 const TrackerFrame& MarkerTracker::Update(
-    const std::vector<Detection>& detections) {
+    const std::vector<Detection>& input) {
   Impl& m = *impl_;
+  // A copy: a whole-looking blob judged partly covered becomes its circle's
+  // measurement (see MeasurementOk).
+  std::vector<Detection> detections = input;
   ++m.frame;
   m.first_revised = -1;
   ++m.stats.frames;
@@ -1132,13 +1195,17 @@ const TrackerFrame& MarkerTracker::Update(
         s.last_seen = m.frame;
         s.has_pos = true;
         s.misses = 0;
-        s.area = s.area > 0 ? 0.5 * s.area + 0.5 * d.area_px : d.area_px;
-        s.circularity = s.circularity > 0
-                            ? 0.8 * s.circularity + 0.2 * d.circularity
-                            : d.circularity;
-        s.radius = s.radius > 0 ? 0.8 * s.radius + 0.2 * d.radius_px
-                                : d.radius_px;
-        s.area_seen = s.area;
+        // A partly covered marker's area and shape are not its own; its
+        // size follows the walker's (below).
+        if (!d.partial) {
+          s.area = s.area > 0 ? 0.5 * s.area + 0.5 * d.area_px : d.area_px;
+          s.circularity = s.circularity > 0
+                              ? 0.8 * s.circularity + 0.2 * d.circularity
+                              : d.circularity;
+          s.radius = s.radius > 0 ? 0.8 * s.radius + 0.2 * d.radius_px
+                                  : d.radius_px;
+          s.area_seen = s.area;
+        }
         tm.pixel = d.pixel;
         tm.status = MarkerStatus::kDetected;
         tm.sd_px = d.sd_px;
@@ -1201,7 +1268,8 @@ const TrackerFrame& MarkerTracker::Update(
   for (size_t l = 0; l < m.legs.size(); ++l) {
     for (size_t j = 0; j < m.legs[l].slots.size(); ++j) {
       const Slot& s = m.legs[l].slots[j];
-      if (s.det >= 0 && area_before[l][j] > 0) {
+      if (s.det >= 0 && !detections[s.det].partial &&
+          area_before[l][j] > 0) {
         before += area_before[l][j];
         after += s.area;
       }
@@ -1212,7 +1280,9 @@ const TrackerFrame& MarkerTracker::Update(
     m.depth_rate = 0.7 * m.depth_rate + 0.3 * factor;
     for (Leg& leg : m.legs) {
       for (Slot& s : leg.slots) {
-        if (s.det >= 0 || !(s.area > 0)) continue;
+        if ((s.det >= 0 && !detections[s.det].partial) || !(s.area > 0)) {
+          continue;
+        }
         s.area *= factor;
         s.radius *= std::sqrt(factor);
       }
@@ -1223,7 +1293,38 @@ const TrackerFrame& MarkerTracker::Update(
       }
     }
   }
+  m.last_detections = std::move(detections);
   return m.recent.back();
+}
+
+void MarkerTracker::Finish() {
+  Impl& m = *impl_;
+  m.first_revised = -1;
+  if (m.recent.empty()) return;
+  m.finishing = true;
+  TrackerFrame& last = m.recent.back();
+  for (size_t l = 0; l < m.legs.size(); ++l) {
+    Leg& leg = m.legs[l];
+    if (!leg.found) continue;
+    std::vector<bool> had(leg.slots.size());
+    for (size_t j = 0; j < leg.slots.size(); ++j) {
+      had[j] = leg.slots[j].det >= 0;
+    }
+    m.Rebind(static_cast<int>(l), m.last_detections);
+    for (size_t j = 0; j < leg.slots.size(); ++j) {
+      const Slot& s = leg.slots[j];
+      if (had[j] || s.det < 0) continue;
+      const Detection& d = m.last_detections[s.det];
+      TrackedMarker& tm = last.legs[l][j];
+      tm.pixel = d.pixel;
+      tm.status = MarkerStatus::kDetected;
+      tm.sd_px = d.sd_px;
+      tm.detection = s.det;
+      m.first_revised = m.first_revised < 0 ? m.frame
+                                            : std::min(m.first_revised, m.frame);
+    }
+  }
+  m.finishing = false;
 }
 
 std::vector<SearchWindow> MarkerTracker::SearchWindows(int width, int height,
@@ -1260,7 +1361,8 @@ std::vector<SearchWindow> MarkerTracker::SearchWindows(int width, int height,
         windows.push_back({static_cast<int>(l),
                            rect_of(c.x() - half, c.y() - half, c.x() + half,
                                    c.y() + half) &
-                               image});
+                               image,
+                           s.radius > 0 ? s.radius : m.MeanRadius(leg)});
         continue;
       }
       // A lost joint lies within reach of every placed joint of its leg,
@@ -1287,7 +1389,10 @@ std::vector<SearchWindow> MarkerTracker::SearchWindows(int width, int height,
         bounded = true;
       }
       if (!bounded) area = image;
-      if (!area.empty()) windows.push_back({static_cast<int>(l), area});
+      if (!area.empty()) {
+        windows.push_back({static_cast<int>(l), area,
+                           s.radius > 0 ? s.radius : m.MeanRadius(leg)});
+      }
     }
   }
   if (full_frame) *full_frame = all_full;

@@ -1,3 +1,4 @@
 coplanar_add_test(test_synth
   SOURCES synth_test.cc roundtrip_test.cc mocap_test.cc synth_cli_test.cc
+          scenes_test.cc
   DEPS coplanar_synth coplanar_video)

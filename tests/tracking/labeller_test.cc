@@ -49,8 +49,10 @@ TEST(Labeller, WritesJointsInMarkerSetOrder) {
   EXPECT_TRUE(labeller.implausible().at("right").empty());
 }
 
-TEST(Labeller, KneeAboveWaistIsFlaggedNotUsed) {
-  Labeller labeller(MarkerSet::Default(), LabelOptions());
+TEST(Labeller, KneeAboveWaistIsFlaggedAndDroppedOnRequest) {
+  LabelOptions drop;
+  drop.drop_implausible = true;
+  Labeller labeller(MarkerSet::Default(), drop);
   Tracks2D tracks;
   labeller.AddMarkers(&tracks);
   tracks.AddFrame(0, 0.0);
@@ -86,6 +88,32 @@ TEST(Labeller, FlagOnlyKeepsTheMarkers) {
                  &tracks);
   EXPECT_EQ(labeller.implausible().at("right").size(), 1u);
   EXPECT_EQ(tracks.Find("right", "ankle")->status[0], MarkerStatus::kDetected);
+}
+
+// Issue 11: by default an implausible frame is flagged, never dropped; an
+// ankle above the knee (running swing) is not even implausible.
+TEST(Labeller, ImplausibleFramesAreFlaggedNotDroppedByDefault) {
+  Labeller labeller(MarkerSet::Default(), LabelOptions());
+  Tracks2D tracks;
+  labeller.AddMarkers(&tracks);
+  tracks.AddFrame(0, 0.0);
+  tracks.AddFrame(1, 0.04);
+  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}),
+                 &tracks);
+  labeller.Label(1, Frame({At(100, 210), At(110, 200), At(100, 300)}),
+                 &tracks);
+  EXPECT_EQ(labeller.implausible().at("right").size(), 1u);
+  for (const char* joint : {"waist", "knee", "ankle"}) {
+    EXPECT_EQ(tracks.Find("right", joint)->status[1], MarkerStatus::kDetected);
+  }
+  // Running swing: a detected ankle above the knee.
+  labeller.Label(0, Frame({At(100, 100), At(130, 190), At(60, 170)}),
+                 &tracks);
+  labeller.Label(1, Frame({At(100, 100), At(130, 190), At(60, 170)}),
+                 &tracks);
+  EXPECT_TRUE(labeller.implausible().at("right").empty());
+  EXPECT_EQ(tracks.Find("right", "ankle")->status[0], MarkerStatus::kDetected);
+  EXPECT_EQ(tracks.Find("right", "ankle")->status[1], MarkerStatus::kDetected);
 }
 
 TEST(Labeller, PredictionOutOfOrderIsDroppedWithoutFlag) {

@@ -99,8 +99,11 @@ class TrackVideoTest : public ::testing::Test {
     EXPECT_LE(s.max_error_px, kMaxDetectedErrorPx) << name;
     EXPECT_EQ(s.far_rows, 0) << name;
     // Hidden markers (synth: >= 5 % of the disc covered by a nearer body
-    // part as drawn) are predicted or lost, never detected.
+    // part as drawn) are predicted or lost, never detected (partly covered
+    // ones are measured only with DetectOptions::fit_partial, off by
+    // default: see coverage_test.cc).
     EXPECT_EQ(s.hidden_detected, 0) << name;
+    EXPECT_EQ(s.gone_detected, 0) << name;
     EXPECT_EQ(r.report.legs_found.size(), 2u) << name;
     // Every detected row has its position sd, and it is the error's: the
     // normalised error sqrt(mean(e^2 / 2 sd^2)) near 1.

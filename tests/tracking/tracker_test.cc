@@ -94,6 +94,11 @@ Frames RunTracker(int frames, const std::function<void(int, cv::Mat*)>& draw,
       out[g] = tracker->Recent(g)->legs;
     }
   }
+  tracker->Finish();
+  for (int g = std::max(0, tracker->first_revised_frame());
+       tracker->first_revised_frame() >= 0 && g < frames; ++g) {
+    out[g] = tracker->Recent(g)->legs;
+  }
   if (keep) {
     *keep = tracker;
   } else {
@@ -178,6 +183,26 @@ TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
   for (int f = 0; f < 60; ++f) {
     EXPECT_EQ(out[f][0][0].status, MarkerStatus::kDetected);
     EXPECT_EQ(out[f][0][2].status, MarkerStatus::kDetected);
+  }
+}
+
+// Issue 11: a joint back in the last two frames of the stream is too new
+// for Update() to confirm; Finish() confirms it there, with backfill.
+TEST(Tracker, LostJointBackInTheLastFramesIsConfirmedAtFinish) {
+  const ToyWalker w;
+  TrackerOptions options;
+  options.max_predicted_frames = 5;
+  const int frames = 50;
+  for (int back : {1, 2}) {
+    const Frames out = RunTracker(
+        frames, DrawHiding(w, 0, 1, 20, frames - 1 - back), options);
+    for (int f = frames - back; f < frames; ++f) {
+      const TrackedMarker& knee = out[f][0][1];
+      ASSERT_EQ(knee.status, MarkerStatus::kDetected)
+          << "back " << back << " frame " << f;
+      EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
+    }
+    EXPECT_EQ(out[frames - back - 1][0][1].status, MarkerStatus::kLost);
   }
 }
 

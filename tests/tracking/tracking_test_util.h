@@ -80,6 +80,19 @@ struct TrackScore {
   // and the normalised error sqrt(mean(e^2 / (2 sd^2))) (e is the 2D
   // error, sd_px per axis: 1 when the sd is right).
   int without_sd = 0;
+  // Issue 11: markers whose centre is visible in the image and at most
+  // half covered (whole or partial), and those of them detected; partial
+  // ones (covered > kHiddenCoverFraction) by covered fraction 0-10,
+  // 10-25, 25-50 %: count, detected, RMSE and largest error.
+  int centre_visible = 0, centre_recalled = 0;
+  int partial[3] = {0, 0, 0}, partial_detected[3] = {0, 0, 0};
+  double partial_rmse_px[3] = {0, 0, 0}, partial_max_px[3] = {0, 0, 0};
+  // Detected rows of markers (nearly) wholly hidden: < 10 % of the disc
+  // visible, or the centre outside the image.
+  int gone_detected = 0;
+  double centre_recall() const {
+    return centre_visible ? double(centre_recalled) / centre_visible : 1;
+  }
   double sd_rms_px = 0;
   double normalised_error = 0;
   double recall() const { return visible ? double(recalled) / visible : 0; }
@@ -92,14 +105,20 @@ struct TrackScore {
       << hidden_covered_detected << ", >= 20% covered "
       << hidden_fifth_covered_detected << "), sd_px rms " << sd_rms_px
       << " (error / sd " << normalised_error << ", rows without sd "
-      << without_sd << ")";
+      << without_sd << "); centre visible " << centre_visible
+      << ", recall " << centre_recall() << "; partial 0-10/10-25/25-50 %: ";
+    for (int b = 0; b < 3; ++b) {
+      s << (b ? " | " : "") << partial_detected[b] << "/" << partial[b]
+        << " rmse " << partial_rmse_px[b] << " max " << partial_max_px[b];
+    }
+    s << "; wholly hidden detected " << gone_detected;
     return s.str();
   }
 };
 
 inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
   TrackScore score;
-  double sum2 = 0, sd2 = 0, z2 = 0;
+  double sum2 = 0, sd2 = 0, z2 = 0, psum2[3] = {0, 0, 0};
   int with_sd = 0;
   const Tracks2D& t2 = truth.truth2d;
   for (size_t m = 0; m < t2.markers.size(); ++m) {
@@ -110,6 +129,30 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
       const bool visible = tm.status[f] == MarkerStatus::kDetected;
       const bool detected = em->status[f] == MarkerStatus::kDetected;
       score.visible += visible;
+      const double covered = 1 - truth.visible_fraction[m][f];
+      const bool centre =
+          !truth.centre_visible.empty() && truth.centre_visible[m][f];
+      const bool measurable = centre && covered <= 0.5;
+      const int bin = visible || !measurable ? -1
+                      : covered < 0.10       ? 0
+                      : covered < 0.25       ? 1
+                                             : 2;
+      score.centre_visible += measurable;
+      score.centre_recalled += measurable && detected;
+      if (bin >= 0) {
+        ++score.partial[bin];
+        if (detected) {
+          const double e = (em->pixel[f] - tm.pixel[f]).norm();
+          ++score.partial_detected[bin];
+          psum2[bin] += e * e;
+          score.partial_max_px[bin] = std::max(score.partial_max_px[bin], e);
+        }
+      }
+      const bool inside = tm.pixel[f].x() >= 0 && tm.pixel[f].y() >= 0 &&
+                          tm.pixel[f].x() <= t2.image_width - 1 &&
+                          tm.pixel[f].y() <= t2.image_height - 1;
+      score.gone_detected +=
+          detected && (!inside || truth.visible_fraction[m][f] < 0.1);
       if (!detected) continue;
       const double e = (em->pixel[f] - tm.pixel[f]).norm();
       score.max_error_px = std::max(score.max_error_px, e);
@@ -142,6 +185,11 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
   }
   score.rmse_px = score.recalled ? std::sqrt(sum2 / score.recalled) : 0;
   score.sd_rms_px = with_sd ? std::sqrt(sd2 / with_sd) : 0;
+  for (int b = 0; b < 3; ++b) {
+    score.partial_rmse_px[b] = score.partial_detected[b]
+                                   ? std::sqrt(psum2[b] / score.partial_detected[b])
+                                   : 0;
+  }
   score.normalised_error = with_sd ? std::sqrt(z2 / with_sd) : 0;
   return score;
 }

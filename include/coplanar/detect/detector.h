@@ -80,7 +80,10 @@ struct DetectOptions {
   // is measured by a robust circle fit to the visible part of its outline
   // (see circle_fit.h), its radius tied to the marker's recent size when
   // the search window gives it, and reported with Detection::partial set
-  // and the fit's sd. false = such blobs are rejected (as before).
+  // and the fit's sd. false = such blobs are rejected (as before; the
+  // default until the fit meets issue 11's targets on H.264 clips: on the
+  // 720p test clip the far leg's partly covered knee and ankle were off by
+  // 0.6-1.6 px at 15-42 % covered, sd 0.15-0.2).
   bool fit_partial = false;
   // Partial blobs whose outline's inliers span less than this arc are
   // rejected: too little of the circle to fix its centre, degrees.

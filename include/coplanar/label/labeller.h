@@ -4,12 +4,17 @@
 // ankle) become named markers of Tracks2D, and the links between
 // consecutive joints are named (thigh = waist-knee, shank = knee-ankle).
 //
+// Joint identity comes from the tracker (continuity through the tracks);
+// image height only orders the joints when a leg is acquired.
+//
 // Each frame is checked: a joint above the joint that should be over it
 // (e.g. a knee above the waist) or links of implausible proportions make
 // the leg's frame implausible. Such a frame is flagged (listed in the
-// report) and, by default, its markers are set to `lost` so that no later
-// stage uses them silently. A *predicted* marker out of order is dropped
-// (set to `lost`) without flagging the frame: predictions may drift.
+// report), its markers kept (issue 11: never dropped, unless
+// drop_implausible). The last joint (ankle) may rise above the one before
+// it (knee): in running swing and on stairs it legitimately does. A
+// *predicted* marker out of order is dropped (set to `lost`) without
+// flagging the frame: predictions may drift.
 #include <map>
 #include <string>
 #include <vector>
@@ -28,8 +33,8 @@ struct LabelOptions {
   // Longest / shortest link of a leg in one frame above this: implausible.
   double max_link_ratio = 2.5;
   // Implausible frames: set their markers to `lost` (true) or only flag
-  // them (false).
-  bool drop_implausible = true;
+  // them (false: the solver weighs every measurement robustly).
+  bool drop_implausible = false;
   void Check() const;  // throws InputError naming the bad field and value
 };
 

@@ -67,6 +67,12 @@ struct GaitOptions {
   double pelvis_obliquity_deg = 0.0;    // amplitude (+/-), about forward axis
   double hip_adduction_deg = 0.0;  // amplitude (+/-) of the hip's ab/adduction
   double phase = 0.0;  // right leg's gait phase at frame 0, cycles [0, 1)
+  // Running instead of walking: stance about 35 % of the cycle, the knee
+  // flexed ~40 deg in stance and knee_flexion_peak_deg in swing (100-130
+  // when running fast: the ankle then rises above the knee), a wider hip
+  // range. Give a running cadence and speed too (e.g. 170 steps/min,
+  // 3.5 m/s).
+  bool running = false;
   void Check() const;  // throws InputError naming the bad field
 };
 
@@ -129,6 +135,10 @@ struct SynthOptions {
   // --- markers ---
   MarkerSet markers = MarkerSet::Default();  // colours: paint_b/g/r per leg
   double marker_radius_m = 0.022;  // drawn radius = focal * this / depth
+  // Arms swinging opposite to the legs (upper arm, forearm and hand); the
+  // near arm passes over the near waist marker, covering part or all of
+  // it. Swing amplitude of the upper arm, degrees (0 = no arms drawn).
+  double arm_swing_deg = 0.0;
 
   // --- image realism (all seeded) ---
   std::uint64_t seed = 1;
@@ -163,6 +173,11 @@ struct SynthPose {
   Eigen::Vector3d head;            // head centre
   Eigen::Vector3d walker_right;    // unit: the walker's right (across the hips)
   Eigen::Vector3d walker_forward;  // unit: direction of walking
+  // Shoulder, elbow and hand of the right and left arm (empty: no arms).
+  struct Arm {
+    Eigen::Vector3d shoulder, elbow, hand;
+  };
+  std::vector<Arm> arms;
 };
 
 // See "Hidden markers" above.
@@ -183,6 +198,9 @@ struct SynthTruth {
   // <=> > 1 - kHiddenCoverFraction and inside the image) and radius.
   std::vector<std::vector<double>> visible_fraction;
   std::vector<std::vector<double>> radius_px;
+  // Per marker, per frame: the disc's centre is inside the image and not
+  // covered by a nearer primitive as drawn.
+  std::vector<std::vector<char>> centre_visible;
   std::vector<SynthPose> poses;  // per frame
   double thigh_length_m = 0.0;   // mean over legs and frames
   double shank_length_m = 0.0;
@@ -219,7 +237,9 @@ cv::Mat RenderFrame(const SynthTruth& truth, int frame,
 
 // truth.csv: frame,time_s,leg,joint,x,y,z,visible (metres, camera frame).
 void WriteTruthCsv(const std::string& path, const SynthTruth& truth);
-// truth2d.csv: frame,time_s,leg,joint,u,v,visible (distorted pixels).
+// truth2d.csv: frame,time_s,leg,joint,u,v,visible,covered (distorted
+// pixels; covered = 1 - visible_fraction: the part of the disc covered by
+// nearer primitives as drawn or outside the image, 0..1).
 void WriteTruth2dCsv(const std::string& path, const SynthTruth& truth);
 // Reads truth2d.csv into tracks: visible -> kDetected, else kLost (pixel
 // kept). Throws InputError naming the file.

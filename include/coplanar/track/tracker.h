@@ -143,6 +143,7 @@ struct TrackerStats {
   std::vector<long> blobs_per_leg;  // detections of each leg's colour
   std::vector<int> acquisitions;  // per leg: times the leg was acquired
   long refused_partial = 0;       // blobs refused as partly hidden / merged
+  long measured_partial = 0;      // partly covered blobs measured by circle
   long refused_geometry = 0;      // blobs refused by the chain lengths
   long reacquired = 0;            // lost markers found again
   long backfilled = 0;            // marker-frames filled in afterwards
@@ -165,8 +166,16 @@ class MarkerTracker {
   // Processes the next frame's detections; returns its result.
   const TrackerFrame& Update(const std::vector<Detection>& detections);
 
-  // Earliest frame the last Update() changed besides the new one (a leg
-  // acquired with backfill), or -1. Read the changed frames with Recent().
+  // At the end of the stream: a lost joint back in the last 1-2 frames
+  // (too few to confirm it as Update() does) is confirmed there if its
+  // blob keeps its links' lengths tighter than usual, with backfill. Call
+  // once, after the last Update(); then first_revised_frame() says what
+  // changed (the last frame included).
+  void Finish();
+
+  // Earliest frame the last Update() (or Finish()) changed besides the new
+  // one (a leg acquired with backfill), or -1. Read the changed frames with
+  // Recent().
   int first_revised_frame() const;
   // Result of a recent frame (the last history_frames), else nullptr.
   const TrackerFrame* Recent(int frame) const;
