@@ -45,6 +45,9 @@ int RunRun(int argc, char** argv) {
   parser.AddFlag("keep-unanchored", &keep_unanchored,
                  "keep model points in frames with fewer than two anchored "
                  "joints (extrapolated predictions)");
+  parser.AddFlag("clip-model", &o.solve.clip.enabled,
+                 "after the windows, one fit of both legs over the whole "
+                 "clip (a slowly turning plane per leg; points get an sd)");
   parser.AddFlag("no-overlay", &no_overlay,
                  "skip pass 2 (overlay.mp4 and animation.mp4)");
   parser.AddFlag("no-animation", &no_animation,

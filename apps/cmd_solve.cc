@@ -99,6 +99,12 @@ int RunSolve(int argc, char** argv) {
                  "keep model points in frames with fewer than two anchored "
                  "joints (extrapolated predictions), as coplanar run does "
                  "without it");
+  parser.AddFlag("clip-model", &options.clip.enabled,
+                 "after the windows, one fit of both legs over the whole "
+                 "clip (a slowly turning plane per leg; points get an sd)");
+  parser.AddOption("clip-max-point-sd", &options.clip.max_point_sd_thigh,
+                   "clip model: a point with a larger sd is missing, thigh "
+                   "lengths");
   parser.AddOption("fps", &fps, "frame rate when TRACKS.csv has no time_s");
   parser.AddFlag("quiet", &quiet, "no progress or warnings on stderr");
   if (!parser.Parse(argc, argv)) return kExitOk;
@@ -134,7 +140,7 @@ int RunSolve(int argc, char** argv) {
   // The same guard as coplanar run's: model points resting on a tracker's
   // extrapolation alone become NaN.
   AnchorOptions anchor;
-  anchor.enabled = !keep_unanchored;
+  anchor.enabled = !keep_unanchored && !options.clip.enabled;
   std::vector<std::string> joints;
   for (const auto& [a, b] : options.links) {
     if (joints.empty()) joints.push_back(a);

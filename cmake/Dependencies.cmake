@@ -2,6 +2,8 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+# Ceres Solver: the whole-clip model (sparse, autodiff, covariance).
+find_package(Ceres REQUIRED)
 find_package(PkgConfig REQUIRED)
 # FFmpeg ships no CMake package.
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)

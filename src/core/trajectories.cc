@@ -62,14 +62,15 @@ std::vector<std::string> Trajectories3D::Legs() const {
 
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
   OutputFile out(path);
-  out << "frame,time_s,leg,joint,x,y,z,window,source\n";
+  out << "frame,time_s,leg,joint,x,y,z,window,source,sd\n";
   for (int i = 0; i < t.num_frames(); ++i) {
     for (const auto& j : t.joints) {
       const Eigen::Vector3d& p = j.camera[i];
       out << t.frame[i] << ',' << CsvNumber(t.time_s[i]) << ',' << j.leg
           << ',' << j.joint << ',' << CsvNumber(p.x()) << ','
           << CsvNumber(p.y()) << ',' << CsvNumber(p.z()) << ','
-          << j.window[i] << ',' << ToString(j.source[i]) << '\n';
+          << j.window[i] << ',' << ToString(j.source[i]) << ','
+          << CsvNumber(i < int(j.sd.size()) ? j.sd[i] : NAN) << '\n';
     }
   }
   out.Close();
@@ -81,6 +82,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
   const bool has_window = csv.Has("window");
   const bool has_visible = csv.Has("visible");
   const bool has_source = csv.Has("source");
+  const bool has_sd = csv.Has("sd");
   struct Row {
     int frame;
     double time;
@@ -88,6 +90,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     Eigen::Vector3d p;
     int window;
     PointSource source;
+    double sd;
   };
   std::vector<Row> rows;
   std::map<int, double> time_of_frame;
@@ -99,6 +102,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     r.joint = csv.Text("joint");
     r.p = {csv.Number("x"), csv.Number("y"), csv.Number("z")};
     r.window = has_window ? csv.Integer("window") : -1;
+    r.sd = has_sd ? csv.Number("sd") : NAN;
     const bool finite = r.p.allFinite();
     r.source = finite ? PointSource::kMeasured : PointSource::kMissing;
     if (has_source && finite && csv.Text("source") == "model") {
@@ -125,6 +129,10 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     j->camera[i] = r.p;
     j->window[i] = r.window;
     j->source[i] = r.source;
+    if (has_sd) {
+      j->sd.resize(t.frame.size(), NAN);
+      j->sd[i] = r.sd;
+    }
   }
   return t;
 }

@@ -62,6 +62,7 @@ AnglesResult ComputeAngles(const Trajectories3D& t,
     const int n = t.num_frames();
     angles.knee_flexion_deg.resize(n);
     angles.source.resize(n);
+    angles.sd_deg.assign(n, NAN);
     for (int i = 0; i < n; ++i) {
       angles.knee_flexion_deg[i] = KneeFlexionDeg(
           w->camera[i], k->camera[i], a->camera[i], options.min_link_length);
@@ -71,6 +72,9 @@ AnglesResult ComputeAngles(const Trajectories3D& t,
       }
       if (std::isnan(angles.knee_flexion_deg[i])) worst = PointSource::kMissing;
       angles.source[i] = worst;
+      if (i < int(k->angle_sd_deg.size()) && worst != PointSource::kMissing) {
+        angles.sd_deg[i] = k->angle_sd_deg[i];
+      }
     }
     result.legs.push_back(std::move(angles));
   }
@@ -79,12 +83,13 @@ AnglesResult ComputeAngles(const Trajectories3D& t,
 
 void WriteAnglesCsv(const std::string& path, const AnglesResult& angles) {
   OutputFile out(path);
-  out << "frame,time_s,leg,knee_flexion_deg,source\n";
+  out << "frame,time_s,leg,knee_flexion_deg,source,sd_deg\n";
   for (size_t i = 0; i < angles.frame.size(); ++i) {
     for (const LegAngles& l : angles.legs) {
       out << angles.frame[i] << ',' << CsvNumber(angles.time_s[i]) << ','
           << l.leg << ',' << CsvNumber(l.knee_flexion_deg[i], 6) << ','
-          << ToString(l.source[i]) << '\n';
+          << ToString(l.source[i]) << ','
+          << CsvNumber(i < l.sd_deg.size() ? l.sd_deg[i] : NAN, 6) << '\n';
     }
   }
   out.Close();

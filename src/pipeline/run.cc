@@ -337,15 +337,20 @@ RunResult Run(const RunOptions& options) {
   for (const MarkerTrack& m : tracks.markers) {
     if (!trajectories.Find(m.leg, m.joint)) trajectories.Add(m.leg, m.joint);
   }
-  // Guard: model points resting on extrapolations alone become NaN.
+  // Guard: model points resting on extrapolations alone become NaN (the
+  // clip model's own sd decides instead).
   AnchorReport anchor;
-  if (!result.markers.legs.empty()) {
+  if (!result.markers.legs.empty() && !options.solve.clip.enabled) {
     anchor =
         DropUnanchoredModelPoints(tracks, result.markers.legs.front().joints,
                                   options.anchor, &trajectories);
   }
   CheckReconstructedSomething(result.solve, options.video_path);
   summary.extra["unanchored_model_points_dropped"] = anchor.dropped;
+  if (options.solve.clip.enabled) {
+    summary.extra["clip_model_points_missing"] =
+        result.solve.clip.points_missing;
+  }
   summary.units = trajectories.unit;
   if (trajectories.unit == "m") {
     summary.units_note = "metres: the mean thigh (waist-knee) length is " +

@@ -1,3 +1,4 @@
 coplanar_add_module(solve
-  SOURCES geometry.cc genetic.cc refine.cc windows.cc solver.cc
-  DEPS coplanar_core)
+  SOURCES geometry.cc genetic.cc refine.cc windows.cc solver.cc clip_model.cc
+          clip_outputs.cc
+  DEPS coplanar_core Ceres::ceres)

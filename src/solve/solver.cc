@@ -1321,6 +1321,7 @@ void SolveOptions::Check() const {
     Bad("model", ToString(model),
         "not implemented (use two-link or single-link)");
   }
+  clip.Check();
   if (links.empty()) Bad("links", "(none)", "needs at least one link");
   std::set<std::pair<std::string, std::string>> seen;
   for (const auto& l : links) {
@@ -1835,6 +1836,10 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   }
   for (const std::string& message : too_few) Warn(message + ": not solved");
   result.scale_to_unit = result.windows.front().scale;
+  if (options.clip.enabled) {
+    result.clip = FitClipModel(tracks, camera, options.clip, result.windows,
+                               &result.trajectories);
+  }
   result.seconds = std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - start_time)
                        .count();
@@ -1843,6 +1848,7 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
 
 std::string SolveResult::BriefReport() const {
   std::ostringstream s;
+  if (clip.fitted) s << clip.BriefReport() << "\n";
   std::set<std::string> legs;
   for (const WindowSolution& w : windows) legs.insert(w.leg);
   char line[512];

@@ -164,5 +164,27 @@ TEST(WindowOptions, CheckNamesTheBadFieldAndValue) {
   EXPECT_NO_THROW(WindowOptions().Check());
 }
 
+// The selection's cost is linear in the clip's length: every frame a fit
+// sees counts (a fit costs time proportional to its frames), and a
+// perfectly planar clip (one plane fits everything, the worst case) of
+// 20 000 frames costs no more frames per clip frame than one of 2 000.
+TEST(SegmentVirtualPlanes, CostIsLinearInTheClipsLength) {
+  auto fitted_frames_per_frame = [](int frames) {
+    WindowOptions options;  // defaults: max_frames bounds a window
+    long long fitted = 0;
+    const auto spans = SegmentVirtualPlanes(
+        frames, options.min_frames, options, [&](int a, int b, int) {
+          fitted += b - a + 1;
+          return 0.0;
+        });
+    ExpectCovered(spans, frames);
+    return double(fitted) / frames;
+  };
+  const double short_clip = fitted_frames_per_frame(2000);
+  const double long_clip = fitted_frames_per_frame(20000);
+  EXPECT_LE(long_clip, 1.05 * short_clip);
+  EXPECT_LT(long_clip, 30.0);  // 150-frame windows grown 5 frames a step
+}
+
 }  // namespace
 }  // namespace coplanar

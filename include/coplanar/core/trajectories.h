@@ -20,6 +20,12 @@ struct JointTrajectory {
   std::vector<Eigen::Vector3d> camera;  // per frame; NaN when missing
   std::vector<int> window;              // per frame; -1 when none
   std::vector<PointSource> source;      // per frame
+  // Per frame: the point's standard deviation (square root of its
+  // covariance's trace), same unit as camera; empty or NaN = unknown.
+  std::vector<double> sd;
+  // Per frame, knee joints: the sd of the leg's knee flexion, degrees;
+  // empty or NaN = unknown.
+  std::vector<double> angle_sd_deg;
 };
 
 struct Trajectories3D {
@@ -38,7 +44,8 @@ struct Trajectories3D {
   std::vector<std::string> Legs() const;
 };
 
-// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source
+// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source,sd (sd NaN
+// when unknown)
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t);
 // Reads trajectories.csv (estimate) or truth.csv
 // (frame,time_s,leg,joint,x,y,z,visible): `visible` = 0 maps to kModel.

@@ -24,6 +24,7 @@ struct LegAngles {
   std::string leg;
   std::vector<double> knee_flexion_deg;  // per frame; NaN when undefined
   std::vector<PointSource> source;       // worst source of the three joints
+  std::vector<double> sd_deg;  // per frame, the flexion's sd; NaN = unknown
 };
 
 struct AnglesResult {
@@ -43,7 +44,7 @@ double KneeFlexionDeg(const Eigen::Vector3d& waist, const Eigen::Vector3d& knee,
 AnglesResult ComputeAngles(const Trajectories3D& trajectories,
                            const AnglesOptions& options = {});
 
-// angles.csv: frame,time_s,leg,knee_flexion_deg[,source]. Throws InputError
+// angles.csv: frame,time_s,leg,knee_flexion_deg,source,sd_deg. Throws InputError
 // naming the file when it cannot be written.
 void WriteAnglesCsv(const std::string& path, const AnglesResult& angles);
 

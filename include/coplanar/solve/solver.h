@@ -18,6 +18,7 @@
 #include "coplanar/core/camera.h"
 #include "coplanar/core/tracks.h"
 #include "coplanar/core/trajectories.h"
+#include "coplanar/solve/clip_model.h"
 #include "coplanar/solve/genetic.h"
 #include "coplanar/solve/geometry.h"
 #include "coplanar/solve/refine.h"
@@ -128,6 +129,8 @@ struct SolveOptions {
   bool equal_legs = true;
   double leg_length_sd = 0.03;  // relative, > 0
   double prior_pixel_sd = 0.5;    // pixels a prior sd weighs as, > 0
+  // The whole-clip model fitted after the windows (clip_model.h).
+  ClipModelOptions clip;
   // Throws InputError naming the bad field and value.
   void Check() const;
 };
@@ -182,6 +185,7 @@ struct SolveResult {
   // WindowSolution::scale).
   double scale_to_unit = 1.0;
   double seconds = 0.0;  // wall time of SolveTracks
+  ClipModelSummary clip;  // the whole-clip model (when enabled)
   std::string BriefReport() const;
 };
 

@@ -14,7 +14,13 @@ namespace coplanar {
 struct WindowOptions {
   int min_frames = 15;        // frames a new window starts with (raised to
                               // what the model needs: Table 1), >= 2
-  int max_frames = 0;         // longest window, frames; 0 = unlimited
+  // Longest window, frames; 0 = unlimited. Each growth step refits the
+  // whole window, so a window of n frames costs O(n^2 / step_frames): the
+  // bound keeps the selection linear in the clip's length (a planar clip
+  // was one window: 5 000 frames took 52 s). 150 frames is 5 s at 30 fps,
+  // several strides: the whole-clip model lets the plane turn within and
+  // across windows anyway.
+  int max_frames = 150;
   int step_frames = 5;        // frames added per growth step, >= 1
   double threshold_px = 2.0;  // a window grows while its RMS marker
                               // reprojection error stays <= this, pixels

@@ -1,0 +1,101 @@
+#pragma once
+// The whole-clip model (DESIGN.md "Whole-clip model"): the windows' planes
+// (the paper's GA, solver.h) are the global search -- they give the initial
+// planes and the mirror choice -- and then one maximum-a-posteriori fit over
+// every frame of the clip and both legs at once (Ceres Solver).
+//
+// Unknowns, per leg: per frame a plane n_u . X = c with n_u = (nx, ny, 1)
+// (it may turn slowly: a random walk), the hip's in-plane position and the
+// in-plane angles of thigh and shank; per clip the two link lengths and
+// each marker's offset along the plane's normal. One pelvis width ties the
+// hips: the far hip lies along the mean normal of the legs' planes from
+// the near one.
+// Residuals: every *detected* marker's reprojection in pixels, in units of
+// its sd, under a Huber loss; priors (each an sd with a unit) on the
+// angles' and hip's accelerations, the plane's rate of turn and shift, the
+// offsets, the pelvis and the equality of the thighs. Predicted and lost
+// markers have no residual: the priors carry them, as a smoother does.
+// Every output point gets an sd from the fit's covariance; a point whose
+// sd exceeds max_point_sd_thigh is reported missing.
+#include <string>
+#include <vector>
+
+#include "coplanar/core/camera.h"
+#include "coplanar/core/tracks.h"
+#include "coplanar/core/trajectories.h"
+
+namespace coplanar {
+
+struct WindowSolution;
+
+struct ClipModelOptions {
+  // false: the windows' reconstruction is the output (the paper's method
+  // with its refinements, solver.cc).
+  bool enabled = false;
+  // Detector position sd of a marker, pixels, per coordinate (a row's own
+  // sd, when the tracks give one, replaces it), > 0.
+  double pixel_sd = 0.5;
+  // Huber loss threshold, pixel sds: beyond it a residual counts linearly
+  // (one wrong detection cannot drag a leg), > 0.
+  double robust_threshold_sd = 3.0;
+  // Acceleration sd of the thigh's and shank's in-plane angles, rad/s^2
+  // (walking peaks near 100, running 300), > 0.
+  double angle_acceleration_sd = 150.0;
+  // Acceleration sd of the hip, thigh lengths/s^2 (the pelvis of a walker
+  // accelerates at 2-5 m/s^2: 5-11 thighs/s^2), > 0.
+  double hip_acceleration_sd = 10.0;
+  // Rate of turn of a leg's plane, deg/s (pelvis rotation of +-5 deg
+  // over a stride), > 0; each frame's normal departs from the previous
+  // one's by this times the frame interval.
+  double plane_turn_rate_sd_deg = 20.0;
+  // Rate of shift of a leg's plane along its normal, thigh lengths/s, > 0.
+  double plane_shift_rate_sd = 0.3;
+  // Marker offset from its leg's plane (markers on the skin beside the
+  // joint centres), thigh lengths, > 0.
+  double offset_sd = 0.05;
+  // The far hip from the near hip along the planes' mean normal (pelvis
+  // rotation and obliquity move it off that line), thigh lengths, > 0.
+  double pelvis_sd = 0.05;
+  // The two thighs equally long, relative sd, > 0.
+  double leg_length_sd = 0.03;
+  // A point whose sd (the square root of its covariance's trace) is larger
+  // than this is reported missing, thigh lengths, > 0. The sd includes
+  // the leg's depth, common to its frames: 3-6 % of the thigh on a far leg
+  // whose waist is hidden (placed through the pelvis), so 0.05 would drop
+  // such legs whole; 0.1 drops the points the priors alone carry far.
+  double max_point_sd_thigh = 0.1;
+  // Detected markers are reported where their ray meets their plane (the
+  // measurement, with the skin's motion); false: the rigid model's points.
+  // A marker the robust loss rejected (beyond robust_threshold_sd) is the
+  // model's point either way.
+  bool measured_on_rays = true;
+  int max_iterations = 100;  // Levenberg-Marquardt iterations, >= 1
+  // Throws InputError naming the bad field and value.
+  void Check() const;
+};
+
+struct ClipModelSummary {
+  bool fitted = false;
+  int num_parameters = 0;
+  int num_residuals = 0;
+  int iterations = 0;
+  double initial_cost = 0.0;  // 1/2 sum of squared (normalised) residuals
+  double final_cost = 0.0;
+  double rms_px = 0.0;       // RMS reprojection of detected markers, pixels
+  int points_missing = 0;    // points over max_point_sd_thigh
+  bool covariance_ok = false;
+  double seconds = 0.0;
+  std::string termination;  // Ceres' termination message
+  std::string BriefReport() const;
+};
+
+// Fits the model from the windows' solution (`trajectories`, `windows`:
+// SolveTracks' result before the model) and replaces `trajectories` with
+// the model's points, their sd and their knee-angle sd. Legs without the
+// chain waist-knee-ankle are left as they are.
+ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
+                              const ClipModelOptions& options,
+                              const std::vector<WindowSolution>& windows,
+                              Trajectories3D* trajectories);
+
+}  // namespace coplanar

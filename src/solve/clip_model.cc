@@ -1,0 +1,356 @@
+#include "coplanar/solve/clip_model.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "clip_residuals.h"
+#include "clip_state.h"
+#include "coplanar/core/error.h"
+#include "coplanar/solve/solver.h"
+
+namespace coplanar {
+
+namespace {
+
+using clip::kClipSize;
+using clip::kFrameSize;
+using clip::kJoints;
+using clip::LegState;
+
+constexpr const char* kJointNames[kJoints] = {"waist", "knee", "ankle"};
+
+template <typename T>
+[[noreturn]] void Bad(const std::string& field, const T& value,
+                      const std::string& rule) {
+  ThrowBadOption("ClipModelOptions." + field, value, rule);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Per-frame values known at some frames (NaN elsewhere): linear
+// interpolation between known frames, held beyond the first and last.
+// False when none is known.
+bool FillByInterpolation(std::vector<double>* values) {
+  std::vector<double>& v = *values;
+  int previous = -1;
+  for (int i = 0; i < int(v.size()); ++i) {
+    if (!std::isfinite(v[i])) continue;
+    if (previous < 0) {
+      for (int k = 0; k < i; ++k) v[k] = v[i];
+    } else {
+      for (int k = previous + 1; k < i; ++k) {
+        const double t = double(k - previous) / (i - previous);
+        v[k] = (1.0 - t) * v[previous] + t * v[i];
+      }
+    }
+    previous = i;
+  }
+  if (previous < 0) return false;
+  for (int k = previous + 1; k < int(v.size()); ++k) v[k] = v[previous];
+  return true;
+}
+
+// Known angles made continuous (the priors act on their differences).
+void Unwrap(std::vector<double>* angles) {
+  double last = NAN;
+  for (double& a : *angles) {
+    if (!std::isfinite(a)) continue;
+    if (std::isfinite(last)) a -= 2.0 * M_PI * std::round((a - last) / (2.0 * M_PI));
+    last = a;
+  }
+}
+
+using clip::Detected;
+
+// The model's initial state from the windows' solution: each row's plane
+// from its window, the hip and angles from its points; rows without them
+// interpolated. False when the leg has too little to start from.
+bool InitialLeg(const Trajectories3D& t,
+                const std::vector<WindowSolution>& windows, LegState* leg) {
+  const int R = t.num_frames();
+  leg->first = R;
+  leg->last = -1;
+  for (int r = 0; r < R; ++r) {
+    for (const MarkerTrack* m : leg->markers) {
+      if (Detected(*m, r)) {
+        leg->first = std::min(leg->first, r);
+        leg->last = std::max(leg->last, r);
+      }
+    }
+  }
+  if (leg->last < leg->first) return false;
+  const int n = leg->rows();
+  std::vector<std::vector<double>> v(kFrameSize,
+                                     std::vector<double>(n, NAN));
+  std::vector<double> thigh, shank;
+  for (int i = 0; i < n; ++i) {
+    const int r = leg->first + i;
+    int w = -1;
+    for (const JointTrajectory* j : leg->out) w = w >= 0 ? w : j->window[r];
+    if (w < 0 || w >= int(windows.size())) continue;
+    const Eigen::Vector3d& normal = windows[w].normal;
+    const double f_plane[3] = {normal.x() / normal.z(), normal.y() / normal.z(),
+                               windows[w].d / normal.z()};
+    double f[kFrameSize] = {f_plane[0], f_plane[1], f_plane[2], 0, 0, 0, 0};
+    const clip::PlaneFrameT<double> p(f);
+    const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
+    for (int k = 0; k < 3; ++k) v[k][i] = f_plane[k];
+    const Eigen::Vector3d& W = leg->out[0]->camera[r];
+    const Eigen::Vector3d& K = leg->out[1]->camera[r];
+    const Eigen::Vector3d& A = leg->out[2]->camera[r];
+    auto in_plane = [&](const Eigen::Vector3d& d) {
+      return Eigen::Vector2d(d.dot(e1), d.dot(e2));
+    };
+    if (K.allFinite() && W.allFinite()) {
+      const Eigen::Vector2d d = in_plane(K - W);
+      v[5][i] = std::atan2(d.y(), d.x());
+      thigh.push_back(d.norm());
+    }
+    if (K.allFinite() && A.allFinite()) {
+      const Eigen::Vector2d d = in_plane(A - K);
+      v[6][i] = std::atan2(d.y(), d.x());
+      shank.push_back(d.norm());
+    }
+    if (W.allFinite()) {
+      const Eigen::Vector2d h = in_plane(W - o);
+      v[3][i] = h.x();
+      v[4][i] = h.y();
+    }
+  }
+  if (thigh.empty() || shank.empty()) return false;
+  leg->clip = {Median(thigh), Median(shank), 0.0, 0.0, 0.0};
+  // A hip without a detected waist: from the knee along the thigh.
+  for (int i = 0; i < n; ++i) {
+    const int r = leg->first + i;
+    const Eigen::Vector3d& K = leg->out[1]->camera[r];
+    if (std::isfinite(v[3][i]) || !K.allFinite() || !std::isfinite(v[0][i])) {
+      continue;
+    }
+    double f[kFrameSize] = {v[0][i], v[1][i], v[2][i], 0, 0, 0, 0};
+    const clip::PlaneFrameT<double> p(f);
+    const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
+    if (!std::isfinite(v[5][i])) continue;
+    const Eigen::Vector2d k((K - o).dot(e1), (K - o).dot(e2));
+    const Eigen::Vector2d h =
+        k - leg->clip[0] * Eigen::Vector2d(std::cos(v[5][i]), std::sin(v[5][i]));
+    v[3][i] = h.x();
+    v[4][i] = h.y();
+  }
+  Unwrap(&v[5]);
+  Unwrap(&v[6]);
+  for (auto& values : v) {
+    if (!FillByInterpolation(&values)) return false;
+  }
+  leg->frames.resize(n);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < kFrameSize; ++k) leg->frames[i][k] = v[k][i];
+  }
+  return true;
+}
+
+// Frame interval of each row, seconds (from time_s, else 1/fps, else 30
+// fps).
+std::vector<double> RowTimes(const Tracks2D& tracks) {
+  const int R = tracks.num_frames();
+  std::vector<double> t(R);
+  const double dt = tracks.fps > 0.0 ? 1.0 / tracks.fps : 1.0 / 30.0;
+  bool increasing = R == int(tracks.time_s.size());
+  for (int r = 1; r < R && increasing; ++r) {
+    increasing = tracks.time_s[r] > tracks.time_s[r - 1];
+  }
+  for (int r = 0; r < R; ++r) t[r] = increasing ? tracks.time_s[r] : r * dt;
+  return t;
+}
+
+}  // namespace
+
+void ClipModelOptions::Check() const {
+  auto positive = [](const char* field, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      Bad(field, value, "must be > 0");
+    }
+  };
+  positive("pixel_sd", pixel_sd);
+  positive("robust_threshold_sd", robust_threshold_sd);
+  positive("angle_acceleration_sd", angle_acceleration_sd);
+  positive("hip_acceleration_sd", hip_acceleration_sd);
+  positive("plane_turn_rate_sd_deg", plane_turn_rate_sd_deg);
+  positive("plane_shift_rate_sd", plane_shift_rate_sd);
+  positive("offset_sd", offset_sd);
+  positive("pelvis_sd", pelvis_sd);
+  positive("leg_length_sd", leg_length_sd);
+  positive("max_point_sd_thigh", max_point_sd_thigh);
+  if (max_iterations < 1) Bad("max_iterations", max_iterations, "must be >= 1");
+}
+
+std::string ClipModelSummary::BriefReport() const {
+  char line[512];
+  std::snprintf(line, sizeof(line),
+                "clip model: %d parameters, %d residuals, %d iterations, "
+                "cost %.6g -> %.6g, rms %.3g px, %d points missing (sd), "
+                "covariance %s, %.3f s; %s",
+                num_parameters, num_residuals, iterations, initial_cost,
+                final_cost, rms_px, points_missing,
+                covariance_ok ? "ok" : "failed", seconds, termination.c_str());
+  return line;
+}
+
+ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
+                              const ClipModelOptions& options,
+                              const std::vector<WindowSolution>& windows,
+                              Trajectories3D* trajectories) {
+  const auto start_time = std::chrono::steady_clock::now();
+  options.Check();
+  ClipModelSummary summary;
+  std::vector<std::unique_ptr<LegState>> legs;
+  for (const std::string& name : trajectories->Legs()) {
+    auto leg = std::make_unique<LegState>();
+    leg->leg = name;
+    bool complete = true;
+    for (int j = 0; j < kJoints; ++j) {
+      leg->markers[j] = tracks.Find(name, kJointNames[j]);
+      leg->out[j] = trajectories->Find(name, kJointNames[j]);
+      complete = complete && leg->markers[j] && leg->out[j];
+    }
+    if (complete && InitialLeg(*trajectories, windows, leg.get())) {
+      legs.push_back(std::move(leg));
+    }
+  }
+  if (legs.empty()) return summary;
+  double thigh = 0.0;
+  for (const auto& leg : legs) thigh += leg->clip[0] / legs.size();
+
+  const std::vector<double> times = RowTimes(tracks);
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem problem(problem_options);
+  std::vector<double> pelvis_width;
+  pelvis_width.reserve(1);
+  for (auto& leg : legs) {
+    for (int r = leg->first; r <= leg->last; ++r) {
+      problem.AddParameterBlock(leg->frame(r), kFrameSize);
+    }
+    problem.AddParameterBlock(leg->clip.data(), kClipSize);
+    // Reprojection of the detected markers.
+    for (int j = 0; j < kJoints; ++j) {
+      const MarkerTrack& m = *leg->markers[j];
+      for (int r = leg->first; r <= leg->last; ++r) {
+        if (!Detected(m, r)) continue;
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<clip::Reprojection, 2, kFrameSize,
+                                            kClipSize>(new clip::Reprojection(
+                &camera, j, m.pixel[r], options.pixel_sd)),
+            new ceres::HuberLoss(options.robust_threshold_sd), leg->frame(r),
+            leg->clip.data());
+      }
+    }
+    // Temporal priors.
+    for (int r = leg->first + 1; r < leg->last; ++r) {
+      const clip::SecondDifference d(times[r - 1], times[r], times[r + 1]);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
+                                          kFrameSize, kFrameSize, kFrameSize>(
+              new clip::AngleAcceleration(d, options.angle_acceleration_sd)),
+          nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::HipAcceleration, 3, kFrameSize,
+                                          kFrameSize, kFrameSize>(
+              new clip::HipAcceleration(d,
+                                        options.hip_acceleration_sd * thigh)),
+          nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
+    }
+    for (int r = leg->first; r < leg->last; ++r) {
+      const double step = times[r + 1] - times[r];
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::PlaneStep, 4, kFrameSize,
+                                          kFrameSize>(new clip::PlaneStep(
+              options.plane_turn_rate_sd_deg * M_PI / 180.0 * step,
+              options.plane_shift_rate_sd * thigh * step)),
+          nullptr, leg->frame(r), leg->frame(r + 1));
+    }
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::OffsetPrior, kJoints, kClipSize>(
+            new clip::OffsetPrior(options.offset_sd * thigh)),
+        nullptr, leg->clip.data());
+  }
+  // The pelvis and the legs' equal thighs (the first two legs).
+  if (legs.size() >= 2) {
+    LegState& a = *legs[0];
+    LegState& b = *legs[1];
+    std::vector<double> widths;
+    for (int r = std::max(a.first, b.first); r <= std::min(a.last, b.last);
+         ++r) {
+      const clip::PlaneFrameT<double> pa(a.frame(r)), pb(b.frame(r));
+      double ha[3], hb[3];
+      clip::Hip(pa, a.frame(r), ha);
+      clip::Hip(pb, b.frame(r), hb);
+      Eigen::Vector3d m = Eigen::Map<const Eigen::Vector3d>(pa.n) +
+                          Eigen::Map<const Eigen::Vector3d>(pb.n);
+      widths.push_back((Eigen::Map<const Eigen::Vector3d>(hb) -
+                        Eigen::Map<const Eigen::Vector3d>(ha))
+                           .dot(m.normalized()));
+    }
+    if (!widths.empty()) {
+      pelvis_width.push_back(Median(widths));
+      for (int r = std::max(a.first, b.first); r <= std::min(a.last, b.last);
+           ++r) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<clip::Pelvis, 3, kFrameSize,
+                                            kFrameSize, 1>(
+                new clip::Pelvis(options.pelvis_sd * thigh)),
+            nullptr, a.frame(r), b.frame(r), pelvis_width.data());
+      }
+    }
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::EqualThighs, 1, kClipSize,
+                                        kClipSize>(
+            new clip::EqualThighs(options.leg_length_sd * thigh)),
+        nullptr, a.clip.data(), b.clip.data());
+  }
+  {
+    auto* gauge = new ceres::DynamicAutoDiffCostFunction<clip::ScaleGauge>(
+        new clip::ScaleGauge(thigh, int(legs.size()), 1e-4 * thigh));
+    std::vector<double*> blocks;
+    for (auto& leg : legs) {
+      gauge->AddParameterBlock(kClipSize);
+      blocks.push_back(leg->clip.data());
+    }
+    gauge->SetNumResiduals(1);
+    problem.AddResidualBlock(gauge, nullptr, blocks);
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.num_threads = 1;  // same input, same output
+  solver_options.function_tolerance = 1e-10;
+  solver_options.parameter_tolerance = 1e-10;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &problem, &ceres_summary);
+  summary.fitted = ceres_summary.IsSolutionUsable();
+  summary.num_parameters = ceres_summary.num_parameters;
+  summary.num_residuals = ceres_summary.num_residuals;
+  summary.iterations = int(ceres_summary.iterations.size());
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.termination = ceres_summary.message;
+  if (summary.fitted) {
+    std::vector<LegState*> raw;
+    for (auto& leg : legs) raw.push_back(leg.get());
+    clip::WriteOutputs(camera, options, thigh, &problem, raw, &summary);
+  }
+  summary.seconds = std::chrono::duration<double>(
+                        std::chrono::steady_clock::now() - start_time)
+                        .count();
+  return summary;
+}
+
+}  // namespace coplanar

@@ -1,0 +1,183 @@
+// The clip model's outputs: points, their sd and the knee's flexion sd from
+// the posterior covariance (every residual is in units of its sd, so the
+// covariance is the inverse of J^T J at the optimum).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
+#include <utility>
+
+#include "clip_state.h"
+
+namespace coplanar::clip {
+
+namespace {
+
+constexpr int kLocal = kFrameSize + kClipSize;  // a row's parameters
+using LocalVector = Eigen::Matrix<double, kLocal, 1>;
+using LocalMatrix = Eigen::Matrix<double, kLocal, kLocal>;
+
+// A function of a row's parameters [frame block, clip block].
+using RowFunction = std::function<Eigen::VectorXd(const LocalVector&)>;
+
+// Central-difference Jacobian of f at x.
+Eigen::MatrixXd NumericJacobian(const RowFunction& f, const LocalVector& x) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd J(f0.size(), kLocal);
+  for (int k = 0; k < kLocal; ++k) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
+    LocalVector xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    J.col(k) = (f(xp) - f(xm)) / (2.0 * h);
+  }
+  return J;
+}
+
+// The marker `joint` of a row: on the ray of `normalised` (when given)
+// where it meets the marker's plane (the leg's plane shifted by its
+// offset), else the model's point.
+Eigen::Vector3d MarkerPoint(const LocalVector& x, int joint,
+                            const Eigen::Vector2d* normalised) {
+  double markers[3 * kJoints];
+  Markers(x.data(), x.data() + kFrameSize, markers);
+  if (!normalised) return Eigen::Map<const Eigen::Vector3d>(markers + 3 * joint);
+  const PlaneFrameT<double> p(x.data());
+  const Eigen::Map<const Eigen::Vector3d> n(p.n);
+  const Eigen::Vector3d ray(normalised->x(), normalised->y(), 1.0);
+  const double level = p.distance + x[kFrameSize + 2 + joint];
+  return ray * (level / n.dot(ray));
+}
+
+double FlexionDeg(const Eigen::Vector3d& w, const Eigen::Vector3d& k,
+                  const Eigen::Vector3d& a) {
+  const Eigen::Vector3d thigh = k - w, shank = a - k;
+  return std::atan2(thigh.cross(shank).norm(), thigh.dot(shank)) * 180.0 /
+         M_PI;
+}
+
+}  // namespace
+
+void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
+                  double thigh, ceres::Problem* problem,
+                  const std::vector<LegState*>& legs,
+                  ClipModelSummary* summary) {
+  // Covariance of each row's frame block with itself and with its clip
+  // block, and of each clip block.
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (LegState* leg : legs) {
+    pairs.emplace_back(leg->clip.data(), leg->clip.data());
+    for (int r = leg->first; r <= leg->last; ++r) {
+      pairs.emplace_back(leg->frame(r), leg->frame(r));
+      pairs.emplace_back(leg->frame(r), leg->clip.data());
+    }
+  }
+  ceres::Covariance::Options covariance_options;
+  covariance_options.num_threads = 1;
+  ceres::Covariance covariance(covariance_options);
+  summary->covariance_ok = covariance.Compute(pairs, problem);
+
+  double squared_px = 0.0;
+  int observations = 0;
+  for (LegState* leg : legs) {
+    for (JointTrajectory* out : leg->out) {
+      out->sd.assign(out->camera.size(), NAN);
+      if (out == leg->out[1]) out->angle_sd_deg.assign(out->camera.size(), NAN);
+    }
+    const int R = int(leg->out[0]->camera.size());
+    Eigen::Matrix<double, kClipSize, kClipSize, Eigen::RowMajor> cc;
+    if (summary->covariance_ok) {
+      covariance.GetCovarianceBlock(leg->clip.data(), leg->clip.data(),
+                                    cc.data());
+    }
+    int last_window = -1;
+    for (int r = 0; r < R; ++r) {
+      if (!leg->Covers(r)) {
+        for (JointTrajectory* out : leg->out) {
+          out->camera[r] = Eigen::Vector3d::Constant(NAN);
+          out->source[r] = PointSource::kMissing;
+          out->window[r] = -1;
+        }
+        continue;
+      }
+      LocalVector x;
+      for (int k = 0; k < kFrameSize; ++k) x[k] = leg->frame(r)[k];
+      for (int k = 0; k < kClipSize; ++k) x[kFrameSize + k] = leg->clip[k];
+      LocalMatrix cov = LocalMatrix::Constant(NAN);
+      if (summary->covariance_ok) {
+        Eigen::Matrix<double, kFrameSize, kFrameSize, Eigen::RowMajor> ff;
+        Eigen::Matrix<double, kFrameSize, kClipSize, Eigen::RowMajor> fc;
+        covariance.GetCovarianceBlock(leg->frame(r), leg->frame(r), ff.data());
+        covariance.GetCovarianceBlock(leg->frame(r), leg->clip.data(),
+                                      fc.data());
+        cov.topLeftCorner<kFrameSize, kFrameSize>() = ff;
+        cov.topRightCorner<kFrameSize, kClipSize>() = fc;
+        cov.bottomLeftCorner<kClipSize, kFrameSize>() = fc.transpose();
+        cov.bottomRightCorner<kClipSize, kClipSize>() = cc;
+      }
+      // Which markers are reported on their rays.
+      Eigen::Vector2d normalised[kJoints];
+      bool on_ray[kJoints];
+      double markers[3 * kJoints];
+      Markers(x.data(), x.data() + kFrameSize, markers);
+      for (int j = 0; j < kJoints; ++j) {
+        on_ray[j] = false;
+        const MarkerTrack& m = *leg->markers[j];
+        if (!Detected(m, r)) continue;
+        const Eigen::Vector2d model =
+            camera.PixelFromCamera(Eigen::Map<Eigen::Vector3d>(markers + 3 * j));
+        const double error = (model - m.pixel[r]).norm();
+        squared_px += error * error;
+        ++observations;
+        on_ray[j] = options.measured_on_rays &&
+                    error <= options.robust_threshold_sd * options.pixel_sd;
+        normalised[j] = camera.NormalisedFromPixel(m.pixel[r]);
+      }
+      const RowFunction points = [&](const LocalVector& p) {
+        Eigen::VectorXd v(3 * kJoints);
+        for (int j = 0; j < kJoints; ++j) {
+          v.segment<3>(3 * j) =
+              MarkerPoint(p, j, on_ray[j] ? &normalised[j] : nullptr);
+        }
+        return v;
+      };
+      const Eigen::VectorXd value = points(x);
+      Eigen::MatrixXd point_cov;
+      if (summary->covariance_ok) {
+        const Eigen::MatrixXd J = NumericJacobian(points, x);
+        point_cov = J * cov * J.transpose();
+      }
+      int window = -1;
+      for (JointTrajectory* out : leg->out) window = std::max(window, out->window[r]);
+      if (window < 0) window = last_window;
+      last_window = window;
+      for (int j = 0; j < kJoints; ++j) {
+        JointTrajectory& out = *leg->out[j];
+        out.camera[r] = value.segment<3>(3 * j);
+        out.window[r] = window;
+        out.source[r] = Detected(*leg->markers[j], r) ? PointSource::kMeasured
+                                                      : PointSource::kModel;
+        if (!summary->covariance_ok) continue;
+        out.sd[r] = std::sqrt(point_cov.block<3, 3>(3 * j, 3 * j).trace());
+        if (!(out.sd[r] <= options.max_point_sd_thigh * thigh)) {
+          out.camera[r] = Eigen::Vector3d::Constant(NAN);
+          out.source[r] = PointSource::kMissing;
+          ++summary->points_missing;
+        }
+      }
+      if (summary->covariance_ok) {
+        const RowFunction flexion = [&](const LocalVector& p) {
+          const Eigen::VectorXd v = points(p);
+          Eigen::VectorXd f(1);
+          f[0] = FlexionDeg(v.segment<3>(0), v.segment<3>(3), v.segment<3>(6));
+          return f;
+        };
+        const Eigen::MatrixXd g = NumericJacobian(flexion, x);
+        leg->out[1]->angle_sd_deg[r] = std::sqrt((g * cov * g.transpose())(0, 0));
+      }
+    }
+  }
+  summary->rms_px = observations ? std::sqrt(squared_px / observations) : NAN;
+}
+
+}  // namespace coplanar::clip

@@ -1,0 +1,232 @@
+#pragma once
+// The clip model's parameter blocks and residuals (clip_model.h), templated
+// for Ceres' automatic differentiation. Every residual is in units of its
+// sd, so the cost is a negative log-posterior and the inverse of J^T J is
+// the posterior covariance.
+//
+// Blocks, per leg: a frame block per frame (kFrameSize: the plane n_u . X
+// = c with n_u = (nx, ny, 1), the hip's in-plane position (a, b), the
+// thigh's and shank's in-plane angles), a clip block (kClipSize: the link
+// lengths and the three markers' offsets along the plane's unit normal),
+// and one pelvis width for the clip.
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "coplanar/core/camera.h"
+#include "projection.h"
+
+namespace coplanar::clip {
+
+constexpr int kFrameSize = 7;  // nx, ny, c, a, b, theta_thigh, theta_shank
+constexpr int kClipSize = 5;   // L_thigh, L_shank, offset_waist/knee/ankle
+constexpr int kJoints = 3;     // waist, knee, ankle
+
+// The plane's unit normal, its distance from the camera centre, its
+// in-plane frame (e1 horizontal in the plane, e2 = n x e1) and the foot of
+// the perpendicular from the camera centre (the in-plane origin).
+template <typename T>
+struct PlaneFrameT {
+  T n[3], e1[3], e2[3], origin[3], distance;
+  explicit PlaneFrameT(const T* f) {
+    using std::sqrt;
+    const T& nx = f[0];
+    const T& ny = f[1];
+    const T& c = f[2];
+    const T s2 = nx * nx + ny * ny + 1.0;
+    const T s = sqrt(s2);
+    n[0] = nx / s;
+    n[1] = ny / s;
+    n[2] = T(1.0) / s;
+    distance = c / s;
+    origin[0] = c * nx / s2;
+    origin[1] = c * ny / s2;
+    origin[2] = c / s2;
+    const T q = sqrt(1.0 + nx * nx);
+    e1[0] = T(1.0) / q;
+    e1[1] = T(0.0);
+    e1[2] = -nx / q;
+    e2[0] = n[1] * e1[2] - n[2] * e1[1];
+    e2[1] = n[2] * e1[0] - n[0] * e1[2];
+    e2[2] = n[0] * e1[1] - n[1] * e1[0];
+  }
+};
+
+// The hip (joint centre, on the plane), camera frame.
+template <typename T>
+void Hip(const PlaneFrameT<T>& p, const T* f, T* hip) {
+  for (int i = 0; i < 3; ++i) {
+    hip[i] = p.origin[i] + f[3] * p.e1[i] + f[4] * p.e2[i];
+  }
+}
+
+// The three markers (joint centres in the plane plus each marker's offset
+// along the normal), camera frame: markers[3 * joint + axis].
+template <typename T>
+void Markers(const T* f, const T* clip, T* markers) {
+  using std::cos;
+  using std::sin;
+  const PlaneFrameT<T> p(f);
+  T joint[3];
+  Hip(p, f, joint);
+  for (int j = 0; j < kJoints; ++j) {
+    if (j > 0) {
+      const T& length = clip[j - 1];
+      const T ca = cos(f[4 + j]), sa = sin(f[4 + j]);
+      for (int i = 0; i < 3; ++i) {
+        joint[i] += length * (ca * p.e1[i] + sa * p.e2[i]);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      markers[3 * j + i] = joint[i] + clip[2 + j] * p.n[i];
+    }
+  }
+}
+
+// A detected marker's pixel against the model's, in pixel sds.
+struct Reprojection {
+  Reprojection(const Camera* camera, int joint, Eigen::Vector2d pixel,
+               double sd_px)
+      : camera(camera), joint(joint), pixel(pixel), sd_px(sd_px) {}
+  template <typename T>
+  bool operator()(const T* f, const T* clip, T* residual) const {
+    T markers[3 * kJoints];
+    Markers(f, clip, markers);
+    const T* X = markers + 3 * joint;
+    if (!(X[2] > T(1e-9))) return false;  // behind the camera: infeasible
+    T uv[2];
+    Project(*camera, X[0], X[1], X[2], uv);
+    residual[0] = (uv[0] - pixel.x()) / sd_px;
+    residual[1] = (uv[1] - pixel.y()) / sd_px;
+    return true;
+  }
+  const Camera* camera;
+  int joint;
+  Eigen::Vector2d pixel;
+  double sd_px;
+};
+
+// Central second difference over three frames at times t0 < t1 < t2.
+struct SecondDifference {
+  double w0, w1, w2;  // acceleration = w0 x0 + w1 x1 + w2 x2
+  SecondDifference(double t0, double t1, double t2) {
+    const double d1 = t1 - t0, d2 = t2 - t1, s = 0.5 * (d1 + d2);
+    w0 = 1.0 / (d1 * s);
+    w2 = 1.0 / (d2 * s);
+    w1 = -w0 - w2;
+  }
+  template <typename T>
+  T operator()(const T& x0, const T& x1, const T& x2) const {
+    return w0 * x0 + w1 * x1 + w2 * x2;
+  }
+};
+
+// The thigh's and shank's angular accelerations, in their sd.
+struct AngleAcceleration {
+  AngleAcceleration(SecondDifference d, double sd) : d(d), sd(sd) {}
+  template <typename T>
+  bool operator()(const T* f0, const T* f1, const T* f2, T* residual) const {
+    for (int k = 0; k < 2; ++k) {
+      residual[k] = d(f0[5 + k], f1[5 + k], f2[5 + k]) / sd;
+    }
+    return true;
+  }
+  SecondDifference d;
+  double sd;  // rad/s^2
+};
+
+// The hip's acceleration in 3D, in its sd.
+struct HipAcceleration {
+  HipAcceleration(SecondDifference d, double sd) : d(d), sd(sd) {}
+  template <typename T>
+  bool operator()(const T* f0, const T* f1, const T* f2, T* residual) const {
+    T h0[3], h1[3], h2[3];
+    Hip(PlaneFrameT<T>(f0), f0, h0);
+    Hip(PlaneFrameT<T>(f1), f1, h1);
+    Hip(PlaneFrameT<T>(f2), f2, h2);
+    for (int i = 0; i < 3; ++i) residual[i] = d(h0[i], h1[i], h2[i]) / sd;
+    return true;
+  }
+  SecondDifference d;
+  double sd;  // output units / s^2
+};
+
+// The plane's change between consecutive frames: its normal's turn
+// (radians) and its shift along the normal, each over its rate's sd times
+// the frame interval.
+struct PlaneStep {
+  PlaneStep(double turn_sd_rad, double shift_sd)
+      : turn_sd_rad(turn_sd_rad), shift_sd(shift_sd) {}
+  template <typename T>
+  bool operator()(const T* f0, const T* f1, T* residual) const {
+    const PlaneFrameT<T> p0(f0), p1(f1);
+    for (int i = 0; i < 3; ++i) residual[i] = (p1.n[i] - p0.n[i]) / turn_sd_rad;
+    residual[3] = (p1.distance - p0.distance) / shift_sd;
+    return true;
+  }
+  double turn_sd_rad;  // radians per frame interval
+  double shift_sd;     // output units per frame interval
+};
+
+// The markers' offsets from the plane, prior 0.
+struct OffsetPrior {
+  explicit OffsetPrior(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* clip, T* residual) const {
+    for (int j = 0; j < kJoints; ++j) residual[j] = clip[2 + j] / sd;
+    return true;
+  }
+  double sd;  // output units
+};
+
+// The pelvis: the second leg's hip lies `width` along the legs' mean unit
+// normal from the first leg's hip.
+struct Pelvis {
+  explicit Pelvis(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* f0, const T* f1, const T* width, T* residual) const {
+    using std::sqrt;
+    const PlaneFrameT<T> p0(f0), p1(f1);
+    T h0[3], h1[3], m[3];
+    Hip(p0, f0, h0);
+    Hip(p1, f1, h1);
+    for (int i = 0; i < 3; ++i) m[i] = p0.n[i] + p1.n[i];
+    const T norm = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = (h1[i] - h0[i] - width[0] * m[i] / norm) / sd;
+    }
+    return true;
+  }
+  double sd;  // output units
+};
+
+// The two legs' thighs equally long (relative sd).
+struct EqualThighs {
+  explicit EqualThighs(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* c0, const T* c1, T* residual) const {
+    residual[0] = (c0[0] - c1[0]) / sd;
+    return true;
+  }
+  double sd;  // output units
+};
+
+// The unit of the clip (monocular: only the scale's product with depth is
+// seen): the legs' mean thigh stays `thigh` long.
+struct ScaleGauge {
+  ScaleGauge(double thigh, int legs, double sd)
+      : thigh(thigh), legs(legs), sd(sd) {}
+  template <typename T>
+  bool operator()(T const* const* clips, T* residual) const {
+    T sum(0.0);
+    for (int i = 0; i < legs; ++i) sum += clips[i][0];
+    residual[0] = (sum / double(legs) - thigh) / sd;
+    return true;
+  }
+  double thigh;
+  int legs;
+  double sd;
+};
+
+}  // namespace coplanar::clip

@@ -1,0 +1,310 @@
+// The whole-clip model (solve/clip_model.h) on the solver's scenarios:
+// against the windows' reconstruction on the same tracks, its Jacobians
+// against finite differences, its sds against the truth.
+#include "coplanar/solve/clip_model.h"
+
+#include <gtest/gtest.h>
+
+#include <ceres/gradient_checker.h>
+
+#include <cstdlib>
+#include <random>
+
+#include "../../src/solve/clip_residuals.h"
+#include "coplanar/core/error.h"
+
+#include "solve/scenario.h"
+
+namespace coplanar {
+namespace {
+
+using testing::RunScenario;
+using testing::Scenario;
+using testing::ScenarioOutcome;
+
+// COPLANAR_CLIP_VARIANT="name=value,...": options of the model to explore
+// (turn, shift, angle, hip, offset, pelvis, rays).
+Scenario WithModel(Scenario s) {
+  s.solve.clip.enabled = true;
+  s.name += " +model";
+  const char* env = std::getenv("COPLANAR_CLIP_VARIANT");
+  std::string v = env ? env : "";
+  ClipModelOptions& c = s.solve.clip;
+  size_t pos = 0;
+  while (pos < v.size()) {
+    size_t end = v.find(',', pos);
+    if (end == std::string::npos) end = v.size();
+    const std::string item = v.substr(pos, end - pos);
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    const double value = std::atof(item.substr(eq + 1).c_str());
+    if (key == "turn") c.plane_turn_rate_sd_deg = value;
+    if (key == "shift") c.plane_shift_rate_sd = value;
+    if (key == "angle") c.angle_acceleration_sd = value;
+    if (key == "hip") c.hip_acceleration_sd = value;
+    if (key == "offset") c.offset_sd = value;
+    if (key == "pelvis") c.pelvis_sd = value;
+    if (key == "rays") c.measured_on_rays = value != 0.0;
+    if (key == "maxsd") c.max_point_sd_thigh = value;
+    if (key == "px") c.pixel_sd = value;
+    pos = end + 1;
+  }
+  return s;
+}
+
+std::vector<Scenario> Scenarios() {
+  std::vector<Scenario> all = {testing::DefaultClip()};
+  for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::NonPlanarClip(d));
+  for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::MocapClip(d));
+  return all;
+}
+
+// Per leg and joint: the median sd and the median |error| / sd of the
+// model's points against the truth scaled to the output unit, over the
+// points reported (and the points with an sd at all).
+struct SdCheck {
+  double median_sd = NAN, median_z = NAN, within_2sd_pct = NAN;
+  int points = 0;
+};
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+// The monocular scale: the truth scaled about the camera centre (which
+// keeps every ray) by the factor that fits the reported points best.
+double TruthScale(const ScenarioOutcome& o) {
+  double et = 0.0, tt = 0.0;
+  for (const JointTrajectory& e : o.result.trajectories.joints) {
+    const JointTrajectory* t = o.truth.truth.Find(e.leg, e.joint);
+    if (!t) continue;
+    for (size_t f = 0; f < e.camera.size(); ++f) {
+      if (!e.camera[f].allFinite() || !t->camera[f].allFinite()) continue;
+      et += e.camera[f].dot(t->camera[f]);
+      tt += t->camera[f].squaredNorm();
+    }
+  }
+  return tt > 0.0 ? et / tt : NAN;
+}
+
+SdCheck CheckSd(const ScenarioOutcome& o, const std::string& leg,
+                const std::string& joint, bool reported_only) {
+  SdCheck c;
+  const JointTrajectory* e = o.result.trajectories.Find(leg, joint);
+  const JointTrajectory* t = o.truth.truth.Find(leg, joint);
+  if (!e || !t || e->sd.empty()) return c;
+  const double unit = TruthScale(o);
+  std::vector<double> sds, zs;
+  int within = 0;
+  for (size_t f = 0; f < e->sd.size(); ++f) {
+    if (!std::isfinite(e->sd[f])) continue;
+    if (reported_only && !e->camera[f].allFinite()) continue;
+    sds.push_back(e->sd[f]);
+    if (e->camera[f].allFinite()) {
+      const double z = (e->camera[f] - unit * t->camera[f]).norm() / e->sd[f];
+      zs.push_back(z);
+      within += z <= 2.0;
+    }
+  }
+  c.points = int(sds.size());
+  c.median_sd = MedianOf(sds);
+  c.median_z = MedianOf(zs);
+  c.within_2sd_pct = zs.empty() ? NAN : 100.0 * within / zs.size();
+  return c;
+}
+std::string SdRows(const ScenarioOutcome& o) {
+  std::string out;
+  for (const char* leg : {"right", "left"}) {
+    for (const char* joint : {"waist", "knee", "ankle"}) {
+      const SdCheck all = CheckSd(o, leg, joint, false);
+      const SdCheck shown = CheckSd(o, leg, joint, true);
+      char line[256];
+      std::snprintf(line, sizeof(line),
+                    "  sd %-5s %-5s median %.4f (all %d) reported %d: median "
+                    "|err|/sd %.2f, within 2 sd %.1f %%\n",
+                    leg, joint, all.median_sd, all.points, shown.points,
+                    shown.median_z, shown.within_2sd_pct);
+      out += line;
+    }
+  }
+  return out;
+}
+
+// Not an acceptance test: the windows' and the model's numbers side by
+// side (COPLANAR_CLIP_COMPARE=1).
+TEST(ClipModel, DISABLED_ComparesWithTheWindows) {
+  std::string table = testing::ScenarioHeader();
+  const bool model_only = std::getenv("COPLANAR_CLIP_MODEL_ONLY") != nullptr;
+  const char* only = std::getenv("COPLANAR_CLIP_ONLY");
+  for (const Scenario& base : Scenarios()) {
+    if (only && base.name.find(only) == std::string::npos) continue;
+    for (const Scenario& s : {base, WithModel(base)}) {
+      if (model_only && !s.solve.clip.enabled) continue;
+      const ScenarioOutcome o = RunScenario(s);
+      table += testing::ScenarioRow(s.name, o);
+      table += testing::WaistRow(s.name, o);
+      if (s.solve.clip.enabled) {
+        table += o.result.clip.BriefReport() + "\n";
+        table += SdRows(o);
+      }
+    }
+  }
+  std::printf("%s", table.c_str());
+}
+
+// Each residual's automatic derivatives against central finite differences
+// at random parameters near a plausible leg (3 m away, a plane nearly
+// facing the camera).
+TEST(ClipModel, JacobiansMatchFiniteDifferences) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Camera camera = Camera::FromFocal(1920, 1080, 1400.0);
+  camera.distortion = {-0.12, 0.01, 0.001, -0.001, 0.0};
+  auto frame = [&](double* f) {
+    f[0] = 0.3 * u(random);
+    f[1] = 0.2 * u(random);
+    f[2] = 3.0 + 0.2 * u(random);
+    f[3] = 0.3 * u(random);
+    f[4] = -0.3 + 0.2 * u(random);
+    f[5] = 1.57 + 0.3 * u(random);
+    f[6] = 1.57 + 0.5 * u(random);
+  };
+  auto check = [&](const ceres::CostFunction& cost,
+                   std::vector<double*> blocks, const char* what) {
+    ceres::NumericDiffOptions numeric;
+    const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+    ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(blocks.data(), 1e-6, &results))
+        << what << ": " << results.error_log;
+  };
+  for (int trial = 0; trial < 5; ++trial) {
+    double f0[clip::kFrameSize], f1[clip::kFrameSize], f2[clip::kFrameSize];
+    frame(f0);
+    frame(f1);
+    frame(f2);
+    double c0[clip::kClipSize] = {0.44, 0.42, 0.02 * u(random),
+                                  0.02 * u(random), 0.02 * u(random)};
+    double c1[clip::kClipSize] = {0.45, 0.41, 0.0, 0.01, -0.01};
+    double width[1] = {0.2};
+    for (int joint = 0; joint < clip::kJoints; ++joint) {
+      ceres::AutoDiffCostFunction<clip::Reprojection, 2, clip::kFrameSize,
+                                  clip::kClipSize>
+          cost(new clip::Reprojection(&camera, joint, {900.0, 500.0}, 0.5));
+      check(cost, {f0, c0}, "reprojection");
+    }
+    const clip::SecondDifference d(0.0, 1.0 / 30, 2.0 / 30);
+    check(ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
+                                      clip::kFrameSize, clip::kFrameSize,
+                                      clip::kFrameSize>(
+              new clip::AngleAcceleration(d, 150.0)),
+          {f0, f1, f2}, "angle acceleration");
+    check(ceres::AutoDiffCostFunction<clip::HipAcceleration, 3,
+                                      clip::kFrameSize, clip::kFrameSize,
+                                      clip::kFrameSize>(
+              new clip::HipAcceleration(d, 4.4)),
+          {f0, f1, f2}, "hip acceleration");
+    check(ceres::AutoDiffCostFunction<clip::PlaneStep, 4, clip::kFrameSize,
+                                      clip::kFrameSize>(
+              new clip::PlaneStep(0.01, 0.005)),
+          {f0, f1}, "plane step");
+    check(ceres::AutoDiffCostFunction<clip::Pelvis, 3, clip::kFrameSize,
+                                      clip::kFrameSize, 1>(
+              new clip::Pelvis(0.02)),
+          {f0, f1, width}, "pelvis");
+    check(ceres::AutoDiffCostFunction<clip::OffsetPrior, 3, clip::kClipSize>(
+              new clip::OffsetPrior(0.02)),
+          {c0}, "offsets");
+    check(ceres::AutoDiffCostFunction<clip::EqualThighs, 1, clip::kClipSize,
+                                      clip::kClipSize>(
+              new clip::EqualThighs(0.01)),
+          {c0, c1}, "equal thighs");
+  }
+}
+
+TEST(ClipModel, OptionsCheckNamesTheField) {
+  ClipModelOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.plane_turn_rate_sd_deg = 0.0;
+  try {
+    o.Check();
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "ClipModelOptions.plane_turn_rate_sd_deg"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The default clip (planar gait, the far leg's waist hidden in 93 % of
+// the frames): the model meets the planar targets on both legs, every
+// hidden marker stays unmeasured, and the reported points lie within 2 sd
+// of the truth (scaled about the camera centre: the monocular unit).
+TEST(ClipModel, DefaultClipMeetsThePlanarTargets) {
+  const ScenarioOutcome o = RunScenario(WithModel(testing::DefaultClip()));
+  ASSERT_TRUE(o.result.clip.fitted);
+  EXPECT_TRUE(o.result.clip.covariance_ok);
+  EXPECT_EQ(o.hidden_but_measured, 0);
+  for (const char* leg : {"right", "left"}) {
+    const LegMetrics& m = o.Leg(leg);
+    EXPECT_LE(m.pmpjpe_pct_thigh, 1.5) << leg;
+    EXPECT_LE(m.knee_rmse_deg, 1.0) << leg;
+    EXPECT_GE(m.coverage_pct, 90.0) << leg;
+    for (const char* joint : {"waist", "knee", "ankle"}) {
+      const SdCheck c = CheckSd(o, leg, joint, true);
+      EXPECT_GE(c.within_2sd_pct, 95.0) << leg << " " << joint;
+    }
+  }
+  // Every reported point has an sd under the threshold; the knee an
+  // angle sd.
+  const double max_sd = o.result.clip.points_missing >= 0
+                            ? ClipModelOptions().max_point_sd_thigh
+                            : 0.0;
+  for (const JointTrajectory& j : o.result.trajectories.joints) {
+    ASSERT_EQ(j.sd.size(), j.camera.size());
+    for (size_t f = 0; f < j.camera.size(); ++f) {
+      if (j.camera[f].allFinite()) EXPECT_LE(j.sd[f], max_sd);
+    }
+    if (j.joint == "knee") EXPECT_EQ(j.angle_sd_deg.size(), j.camera.size());
+  }
+}
+
+// Non-planar gait (pelvis rotation and obliquity, hip adduction; 1080p, k1
+// -0.12): the turning planes beat the windows' fixed ones on the near leg
+// at every direction, and both legs meet the real-motion targets.
+TEST(ClipModel, NonPlanarGaitBeatsTheWindows) {
+  for (double d : {0.0, 20.0, 45.0}) {
+    const Scenario base = testing::NonPlanarClip(d);
+    const ScenarioOutcome windows = RunScenario(base);
+    const ScenarioOutcome model = RunScenario(WithModel(base));
+    EXPECT_LT(model.Leg("right").pmpjpe_pct_thigh,
+              windows.Leg("right").pmpjpe_pct_thigh)
+        << d;
+    for (const char* leg : {"right", "left"}) {
+      EXPECT_LE(model.Leg(leg).pmpjpe_pct_thigh, 5.0) << leg << " " << d;
+      EXPECT_LE(model.Leg(leg).knee_rmse_deg, 2.5) << leg << " " << d;
+    }
+  }
+}
+
+// The same tracks and options give the same trajectories, bit for bit.
+TEST(ClipModel, SameInputSameOutput) {
+  const Scenario s = WithModel(testing::DefaultClip());
+  const ScenarioOutcome a = RunScenario(s), b = RunScenario(s);
+  ASSERT_EQ(a.result.trajectories.joints.size(),
+            b.result.trajectories.joints.size());
+  for (size_t j = 0; j < a.result.trajectories.joints.size(); ++j) {
+    const JointTrajectory& x = a.result.trajectories.joints[j];
+    const JointTrajectory& y = b.result.trajectories.joints[j];
+    for (size_t f = 0; f < x.camera.size(); ++f) {
+      for (int i = 0; i < 3; ++i) {
+        const double p = x.camera[f][i], q = y.camera[f][i];
+        EXPECT_TRUE((std::isnan(p) && std::isnan(q)) || p == q);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace coplanar
