@@ -2,7 +2,11 @@
 // pipeline repeats for every window of both legs. Target: <= 5 ms.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdint>
+
 #include "coplanar/solve/solver.h"
+#include "coplanar/synth/synth.h"
 #include "solve/synthetic_leg.h"
 
 namespace coplanar {
@@ -96,6 +100,62 @@ void BM_LengthCriterion30(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LengthCriterion30)->Unit(benchmark::kMicrosecond);
+
+// A whole clip, two legs: the parametric gait on a treadmill (speed 0, so
+// that any length stays in the image), 720p, 0.3 px noise on the detected
+// markers, hidden markers lost. range(0) = frames, range(1) = 1 with the
+// clip model (--clip-model), 0 the windows alone (today's default): their
+// ratio in the same run is the model's cost.
+Tracks2D ClipTracks(int frames, Camera* camera) {
+  SynthOptions o;
+  o.frames = frames;
+  o.gait.speed_m_s = 0.0;
+  const SynthTruth truth = GenerateTruth(o);
+  *camera = truth.camera;
+  Tracks2D tracks = truth.truth2d;
+  uint64_t state = 12345;
+  auto normal = [&]() {  // Box-Muller on a 64-bit LCG: seeded, portable
+    auto uniform = [&]() {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return ((state >> 11) + 0.5) / 9007199254740992.0;
+    };
+    return std::sqrt(-2.0 * std::log(uniform())) *
+           std::cos(2.0 * M_PI * uniform());
+  };
+  for (MarkerTrack& m : tracks.markers) {
+    for (size_t f = 0; f < m.pixel.size(); ++f) {
+      const Eigen::Vector2d noise(0.3 * normal(), 0.3 * normal());
+      if (m.status[f] == MarkerStatus::kDetected) {
+        m.pixel[f] += noise;
+      } else {
+        m.status[f] = MarkerStatus::kLost;
+        m.pixel[f] = Eigen::Vector2d::Constant(NAN);
+      }
+    }
+  }
+  return tracks;
+}
+
+void BM_SolveClip(benchmark::State& state) {
+  Camera camera;
+  const Tracks2D tracks = ClipTracks(int(state.range(0)), &camera);
+  SolveOptions options;
+  options.clip.enabled = state.range(1) != 0;
+  for (auto _ : state) {
+    SolveResult result = SolveTracks(tracks, camera, options);
+    benchmark::DoNotOptimize(result.trajectories.joints.front().camera);
+    state.counters["model_s"] = result.clip.seconds;
+  }
+}
+BENCHMARK(BM_SolveClip)
+    ->Args({600, 0})
+    ->Args({600, 1})
+    ->Args({1000, 0})
+    ->Args({5000, 0})
+    ->Args({20000, 0})
+    ->Args({20000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace coplanar

@@ -306,5 +306,38 @@ TEST(ClipModel, SameInputSameOutput) {
   }
 }
 
+// A tracker's prediction drifting 50 px from the truth over 10 frames (the
+// near ankle, then the near knee): predicted pixels are no measurement, so
+// those points are missing or within 2 sd of the truth, and never
+// `measured`.
+TEST(ClipModel, DriftingPredictionsAreNotMeasurements) {
+  for (const char* joint : {"ankle", "knee"}) {
+    const Scenario s = WithModel(testing::DefaultClip());
+    ScenarioOutcome o;
+    o.truth = GenerateTruth(s.synth);
+    o.tracks = testing::NoisyTracks(o.truth, s.noise_px, s.noise_seed);
+    MarkerTrack* m = o.tracks.Find("right", joint);
+    const MarkerTrack* truth = o.truth.truth2d.Find("right", joint);
+    ASSERT_TRUE(m && truth);
+    const int first = 40, last = 49;
+    for (int f = first; f <= last; ++f) {
+      m->status[f] = MarkerStatus::kPredicted;
+      m->pixel[f] = truth->pixel[f] +
+                    Eigen::Vector2d(50.0 * (f - first + 1) / 10.0, 0.0);
+    }
+    o.result = SolveTracks(o.tracks, o.truth.camera, s.solve);
+    const double unit = TruthScale(o);
+    const JointTrajectory* e = o.result.trajectories.Find("right", joint);
+    const JointTrajectory* t = o.truth.truth.Find("right", joint);
+    ASSERT_TRUE(e && t);
+    for (int f = first; f <= last; ++f) {
+      EXPECT_NE(e->source[f], PointSource::kMeasured) << joint << " " << f;
+      if (!e->camera[f].allFinite()) continue;
+      const double error = (e->camera[f] - unit * t->camera[f]).norm();
+      EXPECT_LE(error, 2.0 * e->sd[f]) << joint << " frame " << f;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace coplanar
