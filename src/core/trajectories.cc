@@ -62,7 +62,7 @@ std::vector<std::string> Trajectories3D::Legs() const {
 
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
   OutputFile out(path);
-  out << "frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz\n";
+  out << "frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz,sd\n";
   const Eigen::Vector3d none = Eigen::Vector3d::Constant(NAN);
   for (int i = 0; i < t.num_frames(); ++i) {
     for (const auto& j : t.joints) {
@@ -73,7 +73,8 @@ void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
           << j.window[i] << ',' << ToString(j.source[i]);
       const Eigen::Vector3d& w = j.world.empty() ? none : j.world[i];
       out << ',' << CsvNumber(w.x()) << ',' << CsvNumber(w.y()) << ','
-          << CsvNumber(w.z()) << '\n';
+          << CsvNumber(w.z()) << ','
+          << CsvNumber(i < int(j.sd.size()) ? j.sd[i] : NAN) << '\n';
     }
   }
   out.Close();
@@ -86,6 +87,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
   const bool has_visible = csv.Has("visible");
   const bool has_source = csv.Has("source");
   const bool has_world = csv.Has("wx") && csv.Has("wy") && csv.Has("wz");
+  const bool has_sd = csv.Has("sd");
   struct Row {
     int frame;
     double time;
@@ -93,6 +95,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     Eigen::Vector3d p, w;
     int window;
     PointSource source;
+    double sd;
   };
   std::vector<Row> rows;
   std::map<int, double> time_of_frame;
@@ -107,6 +110,7 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
                                       csv.Number("wz"))
                     : Eigen::Vector3d(Eigen::Vector3d::Constant(NAN));
     r.window = has_window ? csv.Integer("window") : -1;
+    r.sd = has_sd ? csv.Number("sd") : NAN;
     const bool finite = r.p.allFinite();
     r.source = finite ? PointSource::kMeasured : PointSource::kMissing;
     if (has_source && finite && csv.Text("source") == "model") {
@@ -136,6 +140,10 @@ Trajectories3D ReadTrajectoriesCsv(const std::string& path) {
     if (has_world) {
       j->world.resize(t.num_frames(), Eigen::Vector3d::Constant(NAN));
       j->world[i] = r.w;
+    }
+    if (has_sd) {
+      j->sd.resize(t.frame.size(), NAN);
+      j->sd[i] = r.sd;
     }
   }
   return t;

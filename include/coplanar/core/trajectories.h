@@ -23,6 +23,12 @@ struct JointTrajectory {
   // Per frame in the world (floor) frame of analysis/world_frame.h: x the
   // walking direction, y up, z right; empty until a frame is estimated.
   std::vector<Eigen::Vector3d> world;
+  // Per frame: the point's standard deviation (square root of its
+  // covariance's trace), same unit as camera; empty or NaN = unknown.
+  std::vector<double> sd;
+  // Per frame, knee joints: the sd of the leg's knee flexion, degrees;
+  // empty or NaN = unknown.
+  std::vector<double> angle_sd_deg;
 };
 
 struct Trajectories3D {
@@ -41,8 +47,9 @@ struct Trajectories3D {
   std::vector<std::string> Legs() const;
 };
 
-// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz
-// (wx,wy,wz: the world frame, NaN when none was estimated)
+// trajectories.csv: frame,time_s,leg,joint,x,y,z,window,source,wx,wy,wz,sd
+// (wx,wy,wz: the world frame, NaN when none was estimated; sd NaN when
+// unknown)
 void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t);
 // Reads trajectories.csv (estimate) or truth.csv
 // (frame,time_s,leg,joint,x,y,z,visible): `visible` = 0 maps to kModel.

@@ -24,6 +24,7 @@ struct LegAngles {
   std::string leg;
   std::vector<double> knee_flexion_deg;  // per frame; NaN when undefined
   std::vector<PointSource> source;       // worst source of the three joints
+  std::vector<double> sd_deg;  // per frame, the flexion's sd; NaN = unknown
 };
 
 struct AnglesResult {
@@ -43,9 +44,10 @@ double KneeFlexionDeg(const Eigen::Vector3d& waist, const Eigen::Vector3d& knee,
 AnglesResult ComputeAngles(const Trajectories3D& trajectories,
                            const AnglesOptions& options = {});
 
-// angles.csv: frame,time_s,leg,knee_flexion_deg,source[,knee_flexion_filtered_deg]
-// (the last column from `filtered`, the angles of the filtered points,
-// when given). Throws InputError naming the file when it cannot be written.
+// angles.csv: frame,time_s,leg,knee_flexion_deg,source[,knee_flexion_filtered_deg],sd_deg
+// (the filtered column from `filtered`, the angles of the filtered points,
+// when given; sd_deg NaN when unknown). Throws InputError naming the file
+// when it cannot be written.
 void WriteAnglesCsv(const std::string& path, const AnglesResult& angles,
                     const AnglesResult* filtered = nullptr);
 
