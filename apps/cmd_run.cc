@@ -19,7 +19,8 @@ int RunRun(int argc, char** argv) {
       "The whole job: decode, detect, track and label the markers (pass 1), "
       "solve each leg's planes and 3D with one scale for the clip, write "
       "tracks2d.csv, trajectories.csv, planes.csv, angles.csv, "
-      "trajectories.trc, angles.mot, events.csv, cycles.csv, summary.json, "
+      "trajectories.trc, angles.mot, legs.bvh, events.csv, cycles.csv, "
+      "summary.json, "
       "markers.yml, camera.yml, and draw "
       "overlay.mp4 and animation.mp4 (pass 2). All files appear in --out "
       "together, or none.");
@@ -49,7 +50,7 @@ int RunRun(int argc, char** argv) {
                    "exports' frame: world (floor from the stance ankles, x "
                    "walking direction, y up, z right) | camera (y up)");
   parser.AddOption("export", &exports,
-                   "exports to write: trc,mot,csv (events.csv, cycles.csv) "
+                   "exports to write: trc,mot,bvh,csv (events.csv, cycles.csv) "
                    "or all");
   parser.AddOption("trc-units", &trc_units, "trajectories.trc in m | mm");
   parser.AddOption("filter-hz", &o.exports.filter.cutoff_hz,

@@ -3,12 +3,13 @@
 #include <sstream>
 
 #include "coplanar/core/error.h"
+#include "coplanar/io/bvh.h"
 #include "coplanar/io/mot.h"
 
 namespace coplanar {
 
 void ExportOptions::SetExports(const std::string& list) {
-  write_trc = write_mot = write_csv = false;
+  write_trc = write_mot = write_csv = write_bvh = false;
   std::stringstream s(list);
   std::string name;
   while (std::getline(s, name, ',')) {
@@ -18,11 +19,13 @@ void ExportOptions::SetExports(const std::string& list) {
       write_mot = true;
     } else if (name == "csv") {
       write_csv = true;
+    } else if (name == "bvh") {
+      write_bvh = true;
     } else if (name == "all") {
-      write_trc = write_mot = write_csv = true;
+      write_trc = write_mot = write_csv = write_bvh = true;
     } else if (!name.empty()) {
       throw InputError("--export: '" + name +
-                       "' is not an export (trc, mot, csv, all)");
+                       "' is not an export (trc, mot, csv, bvh, all)");
     }
   }
 }
@@ -130,6 +133,14 @@ std::vector<std::string> WriteExports(
     WriteTrc(path("trajectories.trc"), r.filtered, trc);
   }
   if (options.write_mot) WriteMot(path("angles.mot"), r.angles);
+  if (options.write_bvh && world) {
+    BvhOptions bvh;
+    bvh.frame_time_s = 1.0 / rate_hz;
+    bvh.waist = options.angles.waist;
+    bvh.knee = options.angles.knee;
+    bvh.ankle = options.angles.ankle;
+    WriteBvh(path("legs.bvh"), r.filtered, bvh);
+  }
   if (options.write_csv) {
     WriteEventsCsv(path("events.csv"), r.gait);
     WriteCyclesCsv(path("cycles.csv"), r.gait);

@@ -64,7 +64,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
       "tracks2d.csv",     "trajectories.csv", "planes.csv",  "angles.csv",
       "trajectories.trc", "summary.json",     "overlay.mp4", "animation.mp4",
       "markers.yml",      "camera.yml",       "angles.mot",  "events.csv",
-      "cycles.csv"};
+      "cycles.csv",       "legs.bvh"};
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }

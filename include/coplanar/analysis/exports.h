@@ -21,6 +21,7 @@ struct ExportOptions {
   bool write_trc = true;  // trajectories.trc
   bool write_mot = true;  // angles.mot
   bool write_csv = true;  // events.csv, cycles.csv
+  bool write_bvh = true;  // legs.bvh
   // Exports in the world frame (--frame world) or in the camera frame
   // turned 180 deg about x, y up (--frame camera).
   bool world_frame = true;
