@@ -1,5 +1,6 @@
 #include "coplanar/core/camera.h"
 
+#include <cctype>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -25,6 +26,41 @@ Camera Camera::FromHorizontalFov(int width, int height, double hfov_deg) {
   double focal = (width / 2.0) / std::tan(hfov_deg * M_PI / 360.0);
   return FromFocal(width, height, focal);
 }
+
+namespace {
+
+// Names of OpenCV's coefficients after k3, for error messages.
+const char* const kExtraCoefficientNames[] = {"k4", "k5", "k6", "s1", "s2",
+                                              "s3", "s4", "tau_x", "tau_y"};
+
+// Camera files from OpenCV's calibration sample (`fisheye_model: 1`) or in
+// the ROS/Kalibr convention (`distortion_model: equidistant`) store another
+// model's coefficients under the same key: reading them as k1 k2 p1 p2 would
+// be silently wrong, so they are refused with the key that says so.
+void RefuseOtherDistortionModels(const cv::FileStorage& fs,
+                                 const std::string& path) {
+  cv::FileNode fisheye = fs["fisheye_model"];
+  if (!fisheye.empty() && (fisheye.isInt() || fisheye.isReal()) &&
+      fisheye.real() != 0.0) {
+    ThrowInputError(path,
+                    "'fisheye_model' is set: OpenCV's fisheye model is not "
+                    "supported; recalibrate with the standard model "
+                    "(coplanar calibrate)");
+  }
+  cv::FileNode model = fs["distortion_model"];
+  if (!model.empty() && model.isString()) {
+    std::string name = model.string();
+    for (char& c : name) c = static_cast<char>(std::tolower(c));
+    if (name != "plumb_bob" && name != "radtan" && name != "radial-tangential" &&
+        name != "opencv" && name != "pinhole" && !name.empty()) {
+      ThrowInputError(path, "'distortion_model' is '" + model.string() +
+                                "': only the standard OpenCV model "
+                                "(plumb_bob: k1 k2 p1 p2 k3) is supported");
+    }
+  }
+}
+
+}  // namespace
 
 Camera Camera::Load(const std::string& path) {
   cv::FileStorage fs;
@@ -60,13 +96,30 @@ Camera Camera::Load(const std::string& path) {
   camera.cx = K.at<double>(0, 2);
   camera.cy = K.at<double>(1, 2);
   camera.distortion = {0, 0, 0, 0, 0};
+  RefuseOtherDistortionModels(fs, path);
   if (!dist.empty()) {
     dist.convertTo(dist, CV_64F);
     dist = dist.reshape(1, 1);
-    if (dist.cols < 4) {
-      ThrowInputError(path, "'distortion_coefficients' needs 4 or 5 values");
+    const int count = dist.cols;
+    if (count != 4 && count != 5 && count != 8 && count != 12 && count != 14) {
+      ThrowInputError(path, "'distortion_coefficients' has " +
+                                std::to_string(count) +
+                                " values; OpenCV's model takes 4, 5, 8, 12 "
+                                "or 14");
     }
-    for (int i = 0; i < std::min(5, dist.cols); ++i) {
+    // Only k1 k2 p1 p2 k3 are modelled (here and in the solver's projection):
+    // longer vectors load only when their extra terms are zero.
+    for (int i = 5; i < count; ++i) {
+      if (dist.at<double>(0, i) != 0.0) {
+        ThrowInputError(path, "'distortion_coefficients' has " +
+                                  std::to_string(count) + " values with " +
+                                  kExtraCoefficientNames[i - 5] +
+                                  " non-zero (rational/thin-prism/tilted "
+                                  "model); only k1 k2 p1 p2 k3 are supported: "
+                                  "recalibrate with 5 coefficients");
+      }
+    }
+    for (int i = 0; i < std::min(5, count); ++i) {
       camera.distortion[i] = dist.at<double>(0, i);
     }
   }

@@ -25,7 +25,10 @@ struct Camera {
 
   // OpenCV FileStorage YAML/XML: camera_matrix, distortion_coefficients,
   // image_width, image_height (Camera_Matrix / Distortion_Coefficients too).
-  // Throws InputError naming the file and the missing/bad field.
+  // Throws InputError naming the file and the missing/bad field. Other
+  // models are refused, never truncated: 8/12/14 coefficients with a
+  // non-zero k4.. (rational, thin prism, tilted), `fisheye_model: 1`, or a
+  // `distortion_model` other than plumb_bob.
   static Camera Load(const std::string& path);
   void Save(const std::string& path) const;
 
