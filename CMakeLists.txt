@@ -32,7 +32,7 @@ configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/coplanar/version
 
 # Modules in dependency order (DESIGN.md "Style"); each folder defines
 # the target coplanar_<module>.
-set(COPLANAR_MODULES core video synth detect track label solve io render pipeline)
+set(COPLANAR_MODULES core video synth detect track label solve io render report calib pipeline)
 foreach(module IN LISTS COPLANAR_MODULES)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})

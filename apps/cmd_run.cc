@@ -12,7 +12,7 @@ namespace {
 int RunRun(int argc, char** argv) {
   RunOptions o;
   bool quiet = false, no_overlay = false, no_animation = false,
-       keep_unanchored = false;
+       no_report = false, keep_unanchored = false;
   std::string window = "auto";
   ArgParser parser(
       "run",
@@ -49,6 +49,8 @@ int RunRun(int argc, char** argv) {
                  "skip pass 2 (overlay.mp4 and animation.mp4)");
   parser.AddFlag("no-animation", &no_animation,
                  "no animation.mp4 (the 3D legs from a new viewpoint)");
+  parser.AddFlag("no-report", &no_report,
+                 "no report.html (see `coplanar report DIR`)");
   parser.AddOption("view-azimuth", &o.animation.azimuth_deg,
                    "animation.mp4: view turned about the vertical, degrees");
   parser.AddOption("view-elevation", &o.animation.elevation_deg,
@@ -62,6 +64,7 @@ int RunRun(int argc, char** argv) {
   o.progress = !quiet;
   o.write_overlay = !no_overlay;
   o.write_animation = !no_animation;
+  o.write_report = !no_report;
   o.anchor.enabled = !keep_unanchored;
   o.solve.window_mode = WindowModeFromString(window);
   o.command_line = "coplanar";

@@ -4,7 +4,7 @@ file(GLOB COPLANAR_PIPELINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 if(COPLANAR_PIPELINE_SOURCES)
   set(deps coplanar_core)
-  foreach(module video synth detect track label solve io render)
+  foreach(module video synth detect track label solve io render report)
     if(TARGET coplanar_${module})
       list(APPEND deps coplanar_${module})
     endif()

@@ -13,6 +13,7 @@
 #include "coplanar/core/progress.h"
 #include "coplanar/io/trc.h"
 #include "coplanar/pipeline/encode_queue.h"
+#include "coplanar/report/report.h"
 #include "coplanar/version.h"
 #include "coplanar/video/video_reader.h"
 
@@ -188,6 +189,7 @@ void RunOptions::Check() const {
   if (write_animation) animation.Check();
   video.Check();
   anchor.Check();
+  if (write_report) report.Check();
 }
 
 Camera ResolveCamera(const RunOptions& options, int width, int height,
@@ -490,7 +492,14 @@ RunResult Run(const RunOptions& options) {
     tracking["window_searches"] = rep.window_searches;
   }
   summary.extra["windows"] = WindowsJson(result.solve.windows);
+  const std::string report_path =
+      options.write_report ? stage("report.html") : std::string();
   WriteSummaryJson(stage("summary.json"), summary);
+  if (options.write_report) {
+    // From the staged files, as `coplanar report DIR` reads a finished one.
+    WriteReport(fs::path(report_path).parent_path().string(), report_path,
+                options.report);
+  }
   ThrowIfInterrupted();
   out.Commit();
   folder_guard.Keep();

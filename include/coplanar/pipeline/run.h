@@ -7,8 +7,9 @@
 //
 // Outputs, all in RunOptions::out_dir (DESIGN.md "Files"): tracks2d.csv,
 // trajectories.csv, planes.csv, angles.csv, trajectories.trc, summary.json,
-// overlay.mp4, animation.mp4, markers.yml and camera.yml. They are staged and
-// appear under their final names together only when every stage succeeded.
+// overlay.mp4, animation.mp4, report.html, markers.yml and camera.yml. They
+// are staged and appear under their final names together only when every
+// stage succeeded.
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "coplanar/pipeline/track_video.h"
 #include "coplanar/render/animation.h"
 #include "coplanar/render/overlay.h"
+#include "coplanar/report/report.h"
 #include "coplanar/solve/solver.h"
 #include "coplanar/video/video_writer.h"
 
@@ -86,6 +88,7 @@ struct RunOptions {
   // A video that ends more than a few frames before its container's count
   // is an error unless this is set (then a warning; summary.json counts).
   bool allow_truncated = false;
+  bool write_report = true;        // report.html (from the files written)
 
   // Stage options (fields the flags above set are overwritten by Run()).
   TrackVideoOptions track;
@@ -95,6 +98,7 @@ struct RunOptions {
   VideoWriterOptions video;
   TrcOptions trc;
   AnchorOptions anchor;
+  ReportOptions report;
 
   std::string command_line;  // recorded in summary.json
 

@@ -1,0 +1,4 @@
+coplanar_add_module(report
+  SOURCES report.cc svg.cc
+  DEPS coplanar_video coplanar_io coplanar_core opencv_core opencv_imgproc
+       opencv_imgcodecs)
