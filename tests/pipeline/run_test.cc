@@ -63,7 +63,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   const std::vector<std::string> files = {
       "tracks2d.csv",     "trajectories.csv", "planes.csv",  "angles.csv",
       "trajectories.trc", "summary.json",     "overlay.mp4", "animation.mp4",
-      "markers.yml",      "camera.yml"};
+      "markers.yml",      "camera.yml",       "report.html"};
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
@@ -85,6 +85,8 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   EXPECT_EQ(h_out, h_in);
   EXPECT_EQ(CountFrames(out / "animation.mp4", &fps_out, &w_out, &h_out), n_in);
   EXPECT_DOUBLE_EQ(fps_out, fps_in);
+  EXPECT_EQ(w_out, 1280);  // AnimationOptions' default
+  EXPECT_EQ(h_out, 720);
 
   // CSV headers of the contract.
   CsvReader(out / "tracks2d.csv",

@@ -1,3 +1,3 @@
 coplanar_add_test(test_render
   SOURCES animation_test.cc overlay_test.cc
-  DEPS coplanar_render opencv_imgcodecs)
+  DEPS coplanar_render coplanar_video opencv_imgcodecs)

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "coplanar/core/error.h"
+#include "coplanar/video/video_reader.h"
 #include "io/io_test_util.h"
+#include "test_util.h"
 
 namespace coplanar {
 namespace {
@@ -66,9 +69,87 @@ TEST(AnimationRenderer, NoPointsGiveABlankFrame) {
   }
   AnimationRenderer renderer(t, MarkerSet::Default());
   const cv::Mat img = renderer.Render(2);
-  EXPECT_EQ(img.cols, 640);
+  EXPECT_EQ(img.cols, AnimationOptions().width);
   const cv::Mat blank(img.size(), img.type(), img.at<cv::Vec3b>(0, 0));
   EXPECT_EQ(cv::norm(img, blank, cv::NORM_L1), 0.0);
+}
+
+TEST(AnimationRenderer, DefaultIs720pAndTheLegsFillTheFrame) {
+  const Trajectories3D t = testing::MakeWalk(60);
+  AnimationOptions options;
+  EXPECT_EQ(options.width, 1280);
+  EXPECT_EQ(options.height, 720);
+  AnimationRenderer renderer(t, MarkerSet::Default(), options);
+  // Over the clip the joints span most of the picture's height.
+  double lo = 1e9, hi = -1e9;
+  for (int row = 0; row < t.num_frames(); ++row) {
+    for (const JointTrajectory& j : t.joints) {
+      const Eigen::Vector2d p = renderer.Project(j.camera[row], row);
+      lo = std::min(lo, p.y());
+      hi = std::max(hi, p.y());
+    }
+  }
+  EXPECT_GT(hi - lo, 0.6 * options.height);
+  EXPECT_LT(hi - lo, options.height);
+}
+
+TEST(AnimationRenderer, ScaleBarIsARoundLengthOfTheUnitDrawnToScale) {
+  Trajectories3D t = testing::MakeWalk(30);
+  AnimationOptions options;
+  options.azimuth_deg = 0;  // the view's x is the camera's x
+  options.elevation_deg = 0;
+  const AnimationRenderer metres(t, MarkerSet::Default(), options);
+  const ScaleBar& bar = metres.scale_bar();
+  EXPECT_GT(bar.pixels, options.width / 15.0);
+  EXPECT_LE(bar.pixels, options.width / 6.0 + 1e-9);
+  const Eigen::Vector3d p = t.joints[0].camera[10];
+  const double px = (metres.Project(p + Eigen::Vector3d(bar.length, 0, 0), 10) -
+                     metres.Project(p, 10))
+                        .norm();
+  EXPECT_NEAR(px, bar.pixels, 1e-6);
+  EXPECT_TRUE(bar.label.find(" m") != std::string::npos ||
+              bar.label.find(" cm") != std::string::npos)
+      << bar.label;
+  t.unit = "thigh";
+  const AnimationRenderer thighs(t, MarkerSet::Default(), options);
+  EXPECT_NE(thighs.scale_bar().label.find("thigh"), std::string::npos);
+}
+
+TEST(AnimationRenderer, WorldFloorSetsTheVertical) {
+  const Trajectories3D t = testing::MakeWalk(20);
+  WorldFloor floor;
+  floor.origin = Eigen::Vector3d(0, 0.9, 3);
+  floor.up = Eigen::Vector3d(0, -1, -0.2).normalized();  // camera pitched
+  const AnimationRenderer with(t, MarkerSet::Default(), {}, floor);
+  EXPECT_NEAR(with.up().dot(floor.up), 1.0, 1e-12);
+  const AnimationRenderer without(t, MarkerSet::Default());
+  EXPECT_NEAR(without.up().y(), -1.0, 1e-12);
+  EXPECT_GT(cv::norm(with.Render(10), without.Render(10), cv::NORM_L1), 1000);
+}
+
+TEST(AnimateCommand, RerendersAResultFolderFrameForFrame) {
+  testing::TempDir dir("animate");
+  const Trajectories3D t = testing::MakeWalk(24);
+  WriteTrajectoriesCsv(dir / "trajectories.csv", t);
+  MarkerSet::Default().Save(dir / "markers.yml");
+  testing::WriteText(dir / "summary.json",
+                     "{\"input\": {\"fps\": 24}, \"units\": \"m\"}\n");
+  const std::string out = dir / "side.mp4";
+  const testing::CommandResult r = testing::RunCoplanar(
+      "animate " + dir.str() + " --view-azimuth 90 --view-elevation 10 --out " +
+      out + " --width 640 --height 360");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  VideoReader reader(out);
+  EXPECT_EQ(reader.width(), 640);
+  EXPECT_EQ(reader.height(), 360);
+  EXPECT_NEAR(reader.fps(), 24, 1e-6);
+  VideoFrame frame;
+  int frames = 0;
+  while (reader.Read(&frame)) ++frames;
+  EXPECT_EQ(frames, 24);
+  const testing::CommandResult bad =
+      testing::RunCoplanar("animate " + (dir / "absent"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 
 TEST(AnimationOptions, OddSizeIsRejected) {

@@ -1,0 +1,110 @@
+// coplanar animate DIR: re-render animation.mp4 of an existing result from
+// another viewpoint (no decoding, no solving).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "command.h"
+#include "coplanar/core/error.h"
+#include "coplanar/core/markers.h"
+#include "coplanar/core/progress.h"
+#include "coplanar/core/trajectories.h"
+#include "coplanar/io/json.h"
+#include "coplanar/render/animation.h"
+#include "coplanar/video/video_writer.h"
+
+namespace coplanar::cli {
+namespace {
+namespace fs = std::filesystem;
+
+// summary.json of the result (null when absent or unreadable).
+Json ReadSummary(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / "summary.json");
+  if (!in) return Json();
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return Json::Parse(text.str());
+  } catch (const std::exception&) {
+    return Json();
+  }
+}
+
+// The input's frame rate from summary.json, else from the rows' times.
+double FrameRate(const Json& summary, const Trajectories3D& t) {
+  if (const Json* input =
+          summary.is_object() ? summary.Get("input") : nullptr) {
+    if (const Json* fps = input->Get("fps")) {
+      if (fps->type() == Json::Type::kNumber && fps->number() > 0) {
+        return fps->number();
+      }
+    }
+  }
+  const int n = t.num_frames();
+  if (n > 1 && t.time_s.back() > t.time_s.front()) {
+    return (n - 1) / (t.time_s.back() - t.time_s.front());
+  }
+  return 30.0;
+}
+
+int RunAnimate(int argc, char** argv) {
+  std::string dir, out;
+  AnimationOptions options;
+  VideoWriterOptions video;
+  ArgParser p("animate",
+              "Re-render the recovered 3D legs of a result folder (its "
+              "trajectories.csv and markers.yml) from a chosen viewpoint: the "
+              "same frame count and rate as the input.");
+  p.AddPositional("DIR", &dir, "result folder of coplanar run/solve");
+  p.AddOption("out", &out, "output video (default DIR/animation.mp4)");
+  p.AddOption("view-azimuth", &options.azimuth_deg,
+              "view turned about the vertical from the real camera's, degrees");
+  p.AddOption("view-elevation", &options.elevation_deg,
+              "view tilted down, degrees");
+  p.AddOption("width", &options.width, "video width, pixels (even)");
+  p.AddOption("height", &options.height, "video height, pixels (even)");
+  p.AddOption("trail", &options.trail_frames, "ankle trail length, frames");
+  p.AddOption("crf", &video.crf, "x264 quality (0 = lossless .. 51)");
+  if (!p.Parse(argc, argv)) return kExitOk;
+  options.Check();
+  video.Check();
+  if (!fs::is_directory(dir)) ThrowInputError(dir, "not a folder");
+  Trajectories3D trajectories =
+      ReadTrajectoriesCsv((fs::path(dir) / "trajectories.csv").string());
+  const Json summary = ReadSummary(dir);
+  if (const Json* unit = summary.is_object() ? summary.Get("units") : nullptr) {
+    if (unit->type() == Json::Type::kString) trajectories.unit = unit->string();
+  }
+  if (trajectories.num_frames() == 0) {
+    ThrowInputError(dir + "/trajectories.csv", "no frames");
+  }
+  const std::string markers_path = (fs::path(dir) / "markers.yml").string();
+  const MarkerSet markers = fs::exists(markers_path)
+                                ? MarkerSet::Load(markers_path)
+                                : MarkerSet::Default();
+  if (out.empty()) out = (fs::path(dir) / "animation.mp4").string();
+  const AnimationRenderer renderer(trajectories, markers, options);
+  VideoWriter writer(out, options.width, options.height,
+                     FrameRate(summary, trajectories), video);
+  Progress progress("animate", trajectories.num_frames());
+  for (int row = 0; row < trajectories.num_frames(); ++row) {
+    writer.Write(renderer.Render(row));
+    progress.Update(row + 1);
+  }
+  writer.Close();
+  progress.Finish();
+  std::printf("%s: %d frames, %dx%d, view az %g el %g\n", out.c_str(),
+              trajectories.num_frames(), options.width, options.height,
+              options.azimuth_deg, options.elevation_deg);
+  return kExitOk;
+}
+
+}  // namespace
+
+COPLANAR_COMMAND("animate",
+                 "re-render animation.mp4 of a result from another viewpoint",
+                 RunAnimate);
+
+}  // namespace coplanar::cli
