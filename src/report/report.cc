@@ -156,6 +156,26 @@ struct Still {
   std::string jpeg_base64;
 };
 
+// The largest finite value of a per-row series over the legs.
+struct Peak {
+  double value = NAN;
+  int row = -1;
+  std::string leg;
+};
+Peak Largest(const std::vector<LegData>& legs,
+             std::vector<double> LegData::*series) {
+  Peak peak;
+  for (const LegData& d : legs) {
+    const std::vector<double>& v = d.*series;
+    for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+      if (std::isfinite(v[i]) && !(v[i] <= peak.value)) {
+        peak = {v[i], i, d.leg};
+      }
+    }
+  }
+  return peak;
+}
+
 // Runs of equal values: (first row, last row, value).
 std::vector<std::array<int, 3>> Runs(const std::vector<int>& v) {
   std::vector<std::array<int, 3>> runs;
@@ -417,22 +437,11 @@ ReportResult WriteReport(const std::string& dir, const std::string& out_path,
   // (model) stretch, the deepest knee flexion. ---
   std::vector<std::pair<int, std::string>> picks;
   {
-    double worst = -1;
-    int worst_row = -1;
-    std::string worst_leg;
-    for (const LegData& d : legs) {
-      for (int i = 0; i < N; ++i) {
-        if (d.reprojection_px[i] > worst) {
-          worst = d.reprojection_px[i];
-          worst_row = i;
-          worst_leg = d.leg;
-        }
-      }
-    }
-    if (worst_row >= 0 && worst > 0.05) {  // not the rays' rounding
-      picks.emplace_back(
-          worst_row, "largest reprojection error: " + Fmt(worst, 3) + " px (" +
-                         worst_leg + " leg)");
+    const Peak worst = Largest(legs, &LegData::reprojection_px);
+    if (worst.row >= 0 && worst.value > 0.05) {  // not the rays' rounding
+      picks.emplace_back(worst.row,
+                         "largest reprojection error: " + Fmt(worst.value, 3) +
+                             " px (" + worst.leg + " leg)");
     }
     int best_len = 0, best_mid = -1;
     std::string hidden_leg;
@@ -451,21 +460,11 @@ ReportResult WriteReport(const std::string& dir, const std::string& out_path,
                                        " leg from the model for " +
                                        std::to_string(best_len) + " frames");
     }
-    double deepest = -1e9;
-    int deep_row = -1;
-    std::string deep_leg;
-    for (const LegData& d : legs) {
-      for (int i = 0; i < N; ++i) {
-        if (d.knee[i] > deepest) {
-          deepest = d.knee[i];
-          deep_row = i;
-          deep_leg = d.leg;
-        }
-      }
-    }
-    if (deep_row >= 0) {
-      picks.emplace_back(deep_row, "deepest knee flexion: " + Fmt(deepest, 3) +
-                                       " deg (" + deep_leg + " leg)");
+    const Peak deepest = Largest(legs, &LegData::knee);
+    if (deepest.row >= 0) {
+      picks.emplace_back(deepest.row,
+                         "deepest knee flexion: " + Fmt(deepest.value, 3) +
+                             " deg (" + deepest.leg + " leg)");
     }
     if (N > 0) picks.emplace_back(N / 2, "middle of the clip");
   }
