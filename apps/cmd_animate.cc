@@ -9,6 +9,7 @@
 #include "command.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/markers.h"
+#include "coplanar/core/output_dir.h"
 #include "coplanar/core/progress.h"
 #include "coplanar/core/trajectories.h"
 #include "coplanar/io/json.h"
@@ -94,6 +95,14 @@ int RunAnimate(int argc, char** argv) {
     progress.Update(row + 1);
   }
   writer.Close();
+  // A video written into the result folder belongs to it.
+  std::error_code ec;
+  if (fs::equivalent(fs::path(out).parent_path().empty()
+                         ? fs::path(".")
+                         : fs::path(out).parent_path(),
+                     dir, ec)) {
+    AddToManifest(dir, fs::path(out).filename().string());
+  }
   progress.Finish();
   std::printf("%s: %d frames, %dx%d, view az %g el %g\n", out.c_str(),
               trajectories.num_frames(), options.width, options.height,

@@ -9,6 +9,7 @@
 
 namespace coplanar::cli {
 namespace {
+namespace fs = std::filesystem;
 
 int RunReport(int argc, char** argv) {
   std::string dir, out;
@@ -33,6 +34,14 @@ int RunReport(int argc, char** argv) {
   AtomicFile file(out);
   const ReportResult result = WriteReport(dir, file.temp_path(), options);
   file.Commit();
+  // A page written into the result folder belongs to it.
+  std::error_code ec;
+  if (fs::equivalent(fs::path(out).parent_path().empty()
+                         ? fs::path(".")
+                         : fs::path(out).parent_path(),
+                     dir, ec)) {
+    AddToManifest(dir, fs::path(out).filename().string());
+  }
   std::printf("%s: %d plots, %zu stills\n", out.c_str(), result.plots,
               result.still_frames.size());
   for (const std::string& note : result.notes) {

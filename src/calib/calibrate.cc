@@ -148,6 +148,7 @@ CalibrateResult Calibrate(const std::string& input,
                           const CalibrateOptions& options) {
   options.Check();
   CalibrateResult result;
+  result.input = input;
   const cv::Size pattern(options.board_cols, options.board_rows);
   int width = 0, height = 0;
 
@@ -348,7 +349,7 @@ CalibrateResult Calibrate(const std::string& input,
 
 void WriteCalibration(const CalibrateResult& result,
                       const std::string& out_dir) {
-  OutputDir out(out_dir);
+  OutputDir out(out_dir, {result.input});
   result.camera.Save(out.Stage("camera.yml"));
   {
     std::ofstream txt(out.Stage("calibration.txt"));

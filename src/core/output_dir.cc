@@ -70,6 +70,19 @@ bool StartsWith(const std::string& s, const std::string& prefix) {
 
 }  // namespace
 
+void AddToManifest(const std::string& dir, const std::string& name) {
+  const fs::path manifest = fs::path(dir) / kManifest;
+  std::error_code ec;
+  if (!fs::exists(manifest, ec)) return;
+  std::set<std::string> names = ReadManifest(dir);
+  if (!names.insert(name).second) return;
+  std::string text;
+  for (const std::string& n : names) text += n + "\n";
+  AtomicFile file(manifest.string());
+  WriteTextFile(file.temp_path(), text);
+  file.Commit();
+}
+
 void OutputDir::FailNextSwapForTesting() { g_fail_next_swap = true; }
 
 OutputDir::OutputDir(const std::string& dir,

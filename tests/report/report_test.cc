@@ -94,6 +94,14 @@ TEST(Report, ReportCommandRebuildsTheSamePageFromTheFolder) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(testing::ReadText(out),
             testing::ReadText(ResultDir() + "/report.html"));
+  // A page added inside the result folder joins its manifest, so that a
+  // later run may still replace the folder.
+  const testing::CommandResult inside = testing::RunCoplanar(
+      "report " + ResultDir() + " --out " + ResultDir() + "/again.html");
+  ASSERT_EQ(inside.exit_code, 0) << inside.output;
+  EXPECT_NE(testing::ReadText(ResultDir() + "/.coplanar-output")
+                .find("again.html\n"),
+            std::string::npos);
 }
 
 TEST(Report, FolderWithoutSummaryIsExitTwoNamingIt) {

@@ -78,6 +78,11 @@ class OutputFile : public std::ofstream {
   std::string path_;
 };
 
+// Lists `name` in the manifest of the coplanar folder `dir` when it has one
+// (a file added later by `coplanar report` or `animate`), so that the next
+// run may still replace the folder. Throws InputError naming it on failure.
+void AddToManifest(const std::string& dir, const std::string& name);
+
 // Writes `text` to `path` through OutputFile (checked, throws naming it).
 void WriteTextFile(const std::string& path, const std::string& text);
 
