@@ -800,6 +800,23 @@ ReportResult WriteReport(const std::string& dir, const std::string& out_path,
           }
           std::vector<double> x, mean, lo, hi;
           size_t cycle_count = 0;
+          // The gait module's form (docs/files.md): one row per percent
+          // with the mean, its sd and the number of cycles averaged.
+          const int c_sd = cycles.Col("knee_flexion_sd_deg"),
+                    c_n = cycles.Col("cycles");
+          if (c_sd >= 0) {
+            for (size_t r = 0; r < cycles.rows.size(); ++r) {
+              if (cycles.Text(r, c_cleg) != d.leg) continue;
+              const double m = cycles.Num(r, c_val), sd = cycles.Num(r, c_sd);
+              x.push_back(cycles.Num(r, c_pct));
+              mean.push_back(m);
+              lo.push_back(m - sd);
+              hi.push_back(m + sd);
+              const double n = cycles.Num(r, c_n);
+              if (n > cycle_count) cycle_count = static_cast<size_t>(n);
+            }
+            by_pct.clear();
+          }
           for (const auto& [p, v] : by_pct) {
             double m = 0, s = 0;
             for (double e : v) m += e;

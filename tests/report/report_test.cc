@@ -99,9 +99,9 @@ TEST(Report, ReportCommandRebuildsTheSamePageFromTheFolder) {
   const testing::CommandResult inside = testing::RunCoplanar(
       "report " + ResultDir() + " --out " + ResultDir() + "/again.html");
   ASSERT_EQ(inside.exit_code, 0) << inside.output;
-  EXPECT_NE(testing::ReadText(ResultDir() + "/.coplanar-output")
-                .find("again.html\n"),
-            std::string::npos);
+  EXPECT_NE(
+      testing::ReadText(ResultDir() + "/.coplanar-output").find("again.html\n"),
+      std::string::npos);
 }
 
 TEST(Report, FolderWithoutSummaryIsExitTwoNamingIt) {
@@ -149,6 +149,14 @@ TEST(Report, AnglesSdAndGaitCyclesAreDrawnWhenTheirColumnsExist) {
       }
     }
     testing::WriteText(dir + "/cycles.csv", cycles);
+    // The gait module's aggregated form for the other leg.
+    std::string aggregated =
+        "leg,percent,knee_flexion_mean_deg,knee_flexion_sd_deg,cycles\n";
+    for (int p = 0; p <= 100; ++p) {
+      aggregated += "left," + std::to_string(p) + "," +
+                    std::to_string(30 + 25 * std::sin(p * 0.0628)) + ",4,2\n";
+    }
+    testing::WriteText(dir + "/cycles-aggregated.csv", aggregated);
   }
   ReportResult after = WriteReport(dir, tmp / "after.html");
   const std::string html = testing::ReadText(tmp / "after.html");
@@ -157,6 +165,12 @@ TEST(Report, AnglesSdAndGaitCyclesAreDrawnWhenTheirColumnsExist) {
   ASSERT_FALSE(cycles_svg.empty());
   EXPECT_NE(cycles_svg.find("3 cycles"), std::string::npos);
   EXPECT_EQ(after.plots, before.plots + 1);
+  fs::rename(dir + "/cycles-aggregated.csv", dir + "/cycles.csv");
+  WriteReport(dir, tmp / "aggregated.html");
+  const std::string aggregated_svg =
+      SvgById(testing::ReadText(tmp / "aggregated.html"), "knee-cycles");
+  EXPECT_NE(aggregated_svg.find("left (2 cycles)"), std::string::npos);
+  EXPECT_NE(aggregated_svg.find("fill-opacity"), std::string::npos);
 }
 
 TEST(ReportOptions, BadFieldIsNamed) {
