@@ -13,6 +13,7 @@
 #include "coplanar/core/progress.h"
 #include "coplanar/io/trc.h"
 #include "coplanar/pipeline/encode_queue.h"
+#include "coplanar/report/report.h"
 #include "coplanar/version.h"
 #include "coplanar/video/video_reader.h"
 
@@ -194,6 +195,7 @@ void RunOptions::Check() const {
   video.Check();
   anchor.Check();
   exports.Check(0);
+  if (write_report) report.Check();
 }
 
 Camera ResolveCamera(const RunOptions& options, int width, int height,
@@ -540,7 +542,14 @@ RunResult Run(const RunOptions& options) {
     tracking["window_searches"] = rep.window_searches;
   }
   summary.extra["windows"] = WindowsJson(result.solve.windows);
+  const std::string report_path =
+      options.write_report ? stage("report.html") : std::string();
   WriteSummaryJson(stage("summary.json"), summary);
+  if (options.write_report) {
+    // From the staged files, as `coplanar report DIR` reads a finished one.
+    WriteReport(fs::path(report_path).parent_path().string(), report_path,
+                options.report);
+  }
   ThrowIfInterrupted();
   out.Commit();
   folder_guard.Keep();
