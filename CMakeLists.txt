@@ -30,7 +30,7 @@ endif()
 
 configure_file(cmake/version.h.in ${CMAKE_BINARY_DIR}/generated/coplanar/version.h @ONLY)
 
-# Modules in dependency order (DESIGN.md "Style"); each folder defines
+# Modules in dependency order (docs/reference.md "Style"); each folder defines
 # the target coplanar_<module>.
 set(COPLANAR_MODULES core video synth detect track label solve io analysis render report calib pipeline)
 foreach(module IN LISTS COPLANAR_MODULES)

@@ -46,7 +46,7 @@ int RunEval(int argc, char** argv) {
   bool measured_only = false, table_only = false, json_only = false;
   ArgParser parser(
       "eval",
-      "Compares 3D trajectories with the truth (DESIGN.md \"How quality is "
+      "Compares 3D trajectories with the truth (docs/reference.md \"How quality is "
       "measured\"): per leg, P-MPJPE after one similarity alignment over the "
       "clip (% of the true thigh length and mm), knee-flexion RMSE (no "
       "alignment) and coverage (frames with every joint reconstructed, "

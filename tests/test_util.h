@@ -12,7 +12,7 @@
 
 namespace coplanar::testing {
 
-// Named tolerances (DESIGN.md "Style").
+// Named tolerances (docs/reference.md "Style").
 constexpr double kNoiseFreeRelTol = 1e-6;  // exact data, relative
 constexpr double kPaperNormalTolDeg = 0.3;
 

@@ -2,7 +2,7 @@
 // End-to-end accuracy scenarios for the solver alone: exact truth from
 // synth's GenerateTruth (no rendering), seeded Gaussian pixel noise on the
 // visible markers, hidden markers lost; SolveTracks; then the evaluation of
-// DESIGN.md "How quality is measured" (io/eval.h: one similarity alignment
+// docs/reference.md "How quality is measured" (io/eval.h: one similarity alignment
 // per leg over the whole clip, P-MPJPE as % of the true thigh, knee-angle
 // RMSE without alignment, coverage).
 #include <Eigen/Eigenvalues>

@@ -1,6 +1,6 @@
 #pragma once
 // Helpers of the detection / tracking tests: exact anti-aliased discs,
-// seeded noise, and the 2D scores of DESIGN.md "How quality is measured".
+// seeded noise, and the 2D scores of docs/reference.md "How quality is measured".
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// Minimal CSV reading and writing for the file contract (DESIGN.md "Files"):
+// Minimal CSV reading and writing for the file contract (docs/reference.md "Files"):
 // comma separated, one header line, '.' decimal, NaN for missing values.
 #include <cstdio>
 #include <fstream>

@@ -1,5 +1,5 @@
 #pragma once
-// The marker protocol (DESIGN.md "Markers"): legs, their joints top to
+// The marker protocol (docs/reference.md "Markers"): legs, their joints top to
 // bottom, each leg's colour as an HSV range, and the expected marker size.
 #include <string>
 #include <vector>

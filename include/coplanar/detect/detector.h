@@ -1,5 +1,5 @@
 #pragma once
-// Marker detection (DESIGN.md "Markers"): colour threshold, connected
+// Marker detection (docs/reference.md "Markers"): colour threshold, connected
 // components, area / circularity / symmetry gates and a sub-pixel centroid,
 // either over the whole frame or only inside search windows around the
 // tracker's predictions.

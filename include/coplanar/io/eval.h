@@ -1,5 +1,5 @@
 #pragma once
-// Quality of a 3D estimate against the truth (DESIGN.md "How quality is
+// Quality of a 3D estimate against the truth (docs/reference.md "How quality is
 // measured"): per leg, one similarity transform over the whole clip
 // (Umeyama, with scale) aligns the estimate to the truth; P-MPJPE is the
 // mean joint distance after alignment, as % of the true thigh length and in

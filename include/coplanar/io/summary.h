@@ -1,5 +1,5 @@
 #pragma once
-// summary.json of `coplanar run` (DESIGN.md "Files"): version, input,
+// summary.json of `coplanar run` (docs/reference.md "Files"): version, input,
 // camera, units, per leg (frames reconstructed, windows, median RMS px,
 // knee range) and timings per stage.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Labelling (DESIGN.md "Pipeline"): per leg, the tracker's joints in
+// Labelling (docs/reference.md "Pipeline"): per leg, the tracker's joints in
 // vertical order (top to bottom, as the MarkerSet lists them: waist, knee,
 // ankle) become named markers of Tracks2D, and the links between
 // consecutive joints are named (thigh = waist-knee, shank = knee-ankle).

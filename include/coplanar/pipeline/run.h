@@ -1,11 +1,11 @@
 #pragma once
-// `coplanar run`: the whole job in two streaming passes (DESIGN.md
+// `coplanar run`: the whole job in two streaming passes (docs/reference.md
 // "Pipeline"). Pass 1 decodes, detects, tracks and labels the markers;
 // the solver then works on the 2D tracks alone; pass 2 decodes again and
 // draws the overlay. Memory does not grow with the clip's length (only the
 // per-frame tracks and trajectories are kept).
 //
-// Outputs, all in RunOptions::out_dir (DESIGN.md "Files"): tracks2d.csv,
+// Outputs, all in RunOptions::out_dir (docs/reference.md "Files"): tracks2d.csv,
 // trajectories.csv, planes.csv, angles.csv, trajectories.trc, angles.mot,
 // events.csv, cycles.csv, legs.bvh, summary.json, overlay.mp4, animation.mp4,
 // report.html, markers.yml and camera.yml. They are staged and appear under
@@ -29,7 +29,7 @@
 
 namespace coplanar {
 
-// A guard after solving (the "assemble" step of DESIGN.md "Pipeline"):
+// A guard after solving (the "assemble" step of docs/reference.md "Pipeline"):
 // the solver fills hidden markers from the window's model where the frame
 // is anchored (at least two joints of the leg detected, or a hidden top
 // joint placed by the pelvis prior from the other leg's detected one), and

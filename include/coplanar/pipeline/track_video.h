@@ -1,5 +1,5 @@
 #pragma once
-// Pass 1 of the pipeline (DESIGN.md "Pipeline"): decode -> detect -> track
+// Pass 1 of the pipeline (docs/reference.md "Pipeline"): decode -> detect -> track
 // -> label, streaming, one frame at a time. What `coplanar track` runs and
 // what `coplanar run` reuses.
 #include <functional>

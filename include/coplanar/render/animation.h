@@ -1,5 +1,5 @@
 #pragma once
-// animation.mp4 (DESIGN.md "Files"): the recovered 3D legs re-animated from
+// animation.mp4 (docs/reference.md "Files"): the recovered 3D legs re-animated from
 // a new viewpoint, drawn to fill the frame. An orthographic virtual camera
 // follows the walker (centred on the smoothed centre of each frame's
 // points) at one scale for the clip, chosen so that the largest frame's

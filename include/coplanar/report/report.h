@@ -1,5 +1,5 @@
 #pragma once
-// report.html (DESIGN.md "Files"): one self-contained page (inline SVG, CSS
+// report.html (docs/reference.md "Files"): one self-contained page (inline SVG, CSS
 // and a few lines of JS, nothing from the network) that shows a result
 // folder: the input and camera, per leg coverage as a timeline strip
 // (measured / model / missing), the windows with their planes, RMS px,

@@ -1,5 +1,5 @@
 #pragma once
-// The whole-clip model (DESIGN.md "Whole-clip model"): the windows' planes
+// The whole-clip model (docs/reference.md "Whole-clip model"): the windows' planes
 // (the paper's GA, solver.h) are the global search -- they give the initial
 // planes and the mirror choice -- and then one maximum-a-posteriori fit over
 // every frame of the clip and both legs at once (Ceres Solver).

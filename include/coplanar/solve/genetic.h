@@ -6,7 +6,7 @@
 // termination at a cost threshold, a generation limit or a stall. Seeded: a
 // run is reproducible on any platform. Besides the best individual it keeps
 // the best one that is `distinct` from it (the mirror ambiguity of the
-// plane: DESIGN.md "Ambiguities").
+// plane: docs/reference.md "Ambiguities").
 #include <functional>
 #include <string>
 #include <vector>

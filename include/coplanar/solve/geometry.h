@@ -1,5 +1,5 @@
 #pragma once
-// The geometry of the coplanar constraint (DESIGN.md "The geometry"; Pan &
+// The geometry of the coplanar constraint (docs/reference.md "The geometry"; Pan &
 // Ma 2000, eqs. 4-13 and Table 1). Points are named by their space:
 // `normalised` (undistorted, z = 1), `camera` (3D, x right, y down, z
 // forward). A plane is n_u . X = 1 with n_u = (nx, ny, 1): its scale is
@@ -12,7 +12,7 @@
 
 namespace coplanar {
 
-// Which planes the solver may consider (DESIGN.md "Counting").
+// Which planes the solver may consider (docs/reference.md "Counting").
 enum class PlaneConstraint {
   kGeneral,         // nx, ny free
   kFrontoParallel,  // nx = ny = 0: plane parallel to the image plane

@@ -1,5 +1,5 @@
 #pragma once
-// Local refinement beyond the paper (DESIGN.md "Local refinement"): from a
+// Local refinement beyond the paper (docs/reference.md "Local refinement"): from a
 // plane, minimise the reprojection error in pixels -- the maximum-likelihood
 // cost under image noise -- over the plane (nx, ny), the link lengths, and per
 // frame the in-plane position of the chain's first joint and the angle of

@@ -1,6 +1,6 @@
 #pragma once
 // The solver stage: labelled 2D tracks + camera -> per-window planes and 3D
-// leg trajectories with one scale for the clip (DESIGN.md "The geometry",
+// leg trajectories with one scale for the clip (docs/reference.md "The geometry",
 // "Windows", "One scale for the clip").
 //
 // Per leg and window: rays from undistorted pixels, a genetic search of the

@@ -1,5 +1,5 @@
 #pragma once
-// "Virtual planes" (Pan & Ma section 4.2; DESIGN.md "Windows"): real gait
+// "Virtual planes" (Pan & Ma section 4.2; docs/reference.md "Windows"): real gait
 // is planar only over short stretches, so the frames are cut into windows,
 // each with its own plane. A window starts with `min_frames` frames and
 // grows by `step_frames` while its error (RMS reprojection, pixels) stays

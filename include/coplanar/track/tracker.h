@@ -1,5 +1,5 @@
 #pragma once
-// Marker tracking (DESIGN.md "Markers"), streaming, frame by frame.
+// Marker tracking (docs/reference.md "Markers"), streaming, frame by frame.
 //
 // Two levels:
 //  1. Blob tracks: every detection of a leg's colour is followed by nearest
