@@ -126,7 +126,21 @@ std::string CopyResult(const testing::TempDir& tmp) {
 TEST(Report, AnglesSdAndGaitCyclesAreDrawnWhenTheirColumnsExist) {
   testing::TempDir tmp("report");
   const std::string dir = CopyResult(tmp);
-  // Before: no sd column, no cycles.
+  // Before: no sd column, no cycles (a run writes both now: keep its
+  // angles.csv's first five columns and drop its cycles.csv).
+  {
+    std::ifstream in(dir + "/angles.csv");
+    std::string line, text;
+    while (std::getline(in, line)) {
+      size_t cut = 0;
+      for (int k = 0; k < 5 && cut != std::string::npos; ++k) {
+        cut = line.find(',', k == 0 ? 0 : cut + 1);
+      }
+      text += (cut == std::string::npos ? line : line.substr(0, cut)) + "\n";
+    }
+    testing::WriteText(dir + "/angles.csv", text);
+    fs::remove(dir + "/cycles.csv");
+  }
   ReportResult before = WriteReport(dir, tmp / "before.html");
   const std::string html_before = testing::ReadText(tmp / "before.html");
   EXPECT_EQ(SvgById(html_before, "knee").find("fill-opacity"),
