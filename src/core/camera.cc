@@ -60,9 +60,7 @@ void RefuseOtherDistortionModels(const cv::FileStorage& fs,
   }
 }
 
-}  // namespace
-
-Camera Camera::Load(const std::string& path) {
+Camera ReadCameraFile(const std::string& path) {
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) {
@@ -75,14 +73,32 @@ Camera Camera::Load(const std::string& path) {
     cv::FileNode n = fs[a];
     return n.empty() ? fs[b] : n;
   };
+  // A matrix's declared size before OpenCV allocates it (a fuzzed "cols"
+  // asked for 48 GB): small, and as many data values as it says.
+  auto check_size = [&](const cv::FileNode& m, const char* name) {
+    const cv::FileNode rows = m["rows"], cols = m["cols"], data = m["data"];
+    if (!m.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq() ||
+        static_cast<int>(rows) < 1 || static_cast<int>(rows) > 16 ||
+        static_cast<int>(cols) < 1 || static_cast<int>(cols) > 16 ||
+        data.size() != static_cast<size_t>(static_cast<int>(rows) *
+                                           static_cast<int>(cols))) {
+      ThrowInputError(path, std::string("'") + name +
+                                "' is not an !!opencv-matrix of at most 16x16 "
+                                "with rows x cols data values");
+    }
+  };
   cv::Mat K, dist;
   try {
     cv::FileNode k_node = node("camera_matrix", "Camera_Matrix");
     if (k_node.empty()) ThrowInputError(path, "no 'camera_matrix' entry");
+    check_size(k_node, "camera_matrix");
     k_node >> K;
     cv::FileNode d_node =
         node("distortion_coefficients", "Distortion_Coefficients");
-    if (!d_node.empty()) d_node >> dist;
+    if (!d_node.empty()) {
+      check_size(d_node, "distortion_coefficients");
+      d_node >> dist;
+    }
   } catch (const cv::Exception&) {
     ThrowInputError(path, "'camera_matrix' is not a 3x3 matrix");
   }
@@ -125,12 +141,30 @@ Camera Camera::Load(const std::string& path) {
   }
   auto read_int = [&](const char* a, const char* b) {
     cv::FileNode n = node(a, b);
-    return n.empty() ? 0 : static_cast<int>(n.real());
+    if (n.empty()) return 0;
+    const double v = n.real();  // range-checked before the cast (fuzz/)
+    if (!(v >= 0 && v <= 1e6)) {
+      ThrowInputError(path, std::string(a) + " is not an image size in pixels");
+    }
+    return static_cast<int>(v);
   };
   camera.width = read_int("image_width", "Image_Width");
   camera.height = read_int("image_height", "Image_Height");
   camera.Check(path);
   return camera;
+}
+}  // namespace
+
+Camera Camera::Load(const std::string& path) {
+  // OpenCV's parser throws cv::Exception or std::length_error on some
+  // malformed files (found by fuzz/): bad input, not an internal error.
+  try {
+    return ReadCameraFile(path);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception&) {
+    ThrowInputError(path, "not a readable OpenCV FileStorage YAML/XML camera file");
+  }
 }
 
 void Camera::Save(const std::string& path) const {

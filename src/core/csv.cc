@@ -68,7 +68,14 @@ CsvReader::CsvReader(const std::string& path,
   // first column's name.
   if (header.compare(0, 3, "\xEF\xBB\xBF") == 0) header.erase(0, 3);
   std::vector<std::string> names = SplitCsvLine(header);
-  for (size_t i = 0; i < names.size(); ++i) columns_[names[i]] = i;
+  for (size_t i = 0; i < names.size(); ++i) {
+    // A repeated name would make the row's width and the columns disagree
+    // (found by fuzz/fuzz_tracks_csv).
+    if (!columns_.emplace(names[i], i).second) {
+      ThrowInputError(path, "line " + std::to_string(line_) + ": column " +
+                                Shown(names[i]) + " appears twice in the header");
+    }
+  }
   for (const std::string& name : required_columns) {
     if (!columns_.count(name)) {
       std::string clean = header;

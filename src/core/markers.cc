@@ -33,7 +33,8 @@ MarkerSet MarkerSet::Default() {
   return set;
 }
 
-MarkerSet MarkerSet::Load(const std::string& path) {
+namespace {
+MarkerSet ReadMarkerSetFile(const std::string& path) {
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) {
@@ -109,6 +110,19 @@ MarkerSet MarkerSet::Load(const std::string& path) {
   }
   set.Check(path);
   return set;
+}
+}  // namespace
+
+MarkerSet MarkerSet::Load(const std::string& path) {
+  // OpenCV's parser throws cv::Exception or std::length_error on some
+  // malformed files (found by fuzz/): bad input, not an internal error.
+  try {
+    return ReadMarkerSetFile(path);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception&) {
+    ThrowInputError(path, "not a readable OpenCV FileStorage YAML marker-set file");
+  }
 }
 
 void MarkerSet::Save(const std::string& path) const {

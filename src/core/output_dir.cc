@@ -148,6 +148,12 @@ OutputDir::OutputDir(const std::string& dir,
       ThrowInputError(dir, "output folder is not writable" +
                                (ec ? ": " + ec.message() : std::string()));
     }
+    // What a signal handler removes when the run cannot unwind in time.
+    cleanup_slots_.push_back(RegisterInterruptCleanup(staging_, 't'));
+    cleanup_slots_.push_back(RegisterInterruptCleanup(lock_path_, 'f'));
+    for (const std::string& p : created_parents_) {
+      cleanup_slots_.push_back(RegisterInterruptCleanup(p, 'd'));
+    }
   } catch (...) {
     Unlock();
     for (const std::string& p : created_parents_) fs::remove(p, ec);
@@ -226,6 +232,7 @@ void OutputDir::RemoveLeftovers() {
 }
 
 OutputDir::~OutputDir() {
+  for (int slot : cleanup_slots_) UnregisterInterruptCleanup(slot);
   std::error_code ec;
   fs::remove_all(staging_, ec);
   Unlock();
@@ -267,6 +274,10 @@ void OutputDir::Commit() {
   }
   SyncPath(staging_, true);
 
+  struct Hold {  // no cleanup from a signal handler during the swap
+    Hold() { HoldInterruptCleanup(true); }
+    ~Hold() { HoldInterruptCleanup(false); }
+  } hold;
   const bool had_old = fs::exists(dir_, ec);
   if (had_old) {
     const std::string foreign = ForeignEntry(dir_);
@@ -330,9 +341,12 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 void SyncFile(const std::string& path) { SyncPath(path, false); }
 
 AtomicFile::AtomicFile(const std::string& path)
-    : path_(path), temp_(path + ".tmp-" + std::to_string(::getpid())) {}
+    : path_(path), temp_(path + ".tmp-" + std::to_string(::getpid())) {
+  cleanup_slot_ = RegisterInterruptCleanup(temp_, 'f');
+}
 
 AtomicFile::~AtomicFile() {
+  UnregisterInterruptCleanup(cleanup_slot_);
   if (!committed_) {
     std::error_code ec;
     fs::remove(temp_, ec);

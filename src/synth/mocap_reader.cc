@@ -137,7 +137,7 @@ MocapData ReadTrc(const std::string& path) {
   if (named == 0) ThrowInputError(path, "no marker names on line 4");
   double header_markers = 0;
   if (ParseDouble(header["NumMarkers"], &header_markers) &&
-      static_cast<int>(header_markers) != named) {
+      header_markers != named) {  // compared as doubles: no int cast of 1e25
     Warn(path + ": header says NumMarkers " + header["NumMarkers"] +
          " but names " + std::to_string(named) +
          " markers; reading the named ones");

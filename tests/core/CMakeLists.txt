@@ -5,5 +5,5 @@ coplanar_add_test(test_core
 if(TARGET coplanar_pipeline)
   coplanar_add_test(test_reliability
     SOURCES reliability_test.cc
-    DEPS coplanar_pipeline coplanar_io coplanar_solve coplanar_core)
+    DEPS coplanar_pipeline coplanar_io coplanar_solve coplanar_synth coplanar_core)
 endif()

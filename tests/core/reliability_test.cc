@@ -26,6 +26,7 @@
 #include "coplanar/io/json.h"
 #include "coplanar/io/trc.h"
 #include "coplanar/solve/solver.h"
+#include "coplanar/synth/mocap.h"
 #include "test_util.h"
 
 namespace coplanar {
@@ -399,6 +400,23 @@ TEST(Reliability, Case06_InterruptedFirstRunLeavesNoFolderNorParents) {
   EXPECT_EQ(testing::CountEntries(dir.str()), 0);
 }
 
+TEST(Reliability, Case06_SignalEndsARunStuckInALibrary) {
+  // OpenCV 4.6's YAML parser never returns on this file (found by
+  // fuzz/fuzz_markers_yaml; an upstream bug, kept in tests/data/fuzz-hangs/):
+  // SIGTERM must still end the run, and leave nothing.
+  const SmallClip& clip = Clip();
+  testing::TempDir dir("signal-hang");
+  const std::string hang = std::string(COPLANAR_TEST_DATA_DIR) +
+                           "/fuzz-hangs/markers_yaml/"
+                           "opencv-4.6-yaml-parser-hang.yml";
+  const pid_t pid = Spawn({COPLANAR_BINARY, "track", clip.video(), "--markers",
+                           hang, "--out", dir / "out"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(Wait(pid), 143);
+  EXPECT_EQ(testing::CountEntries(dir.str()), 0);
+}
+
 TEST(Reliability, Case05_RunWithoutOverlayLeavesNoStaleVideo) {
   const SmallClip& clip = Clip();
   testing::TempDir dir("stale");
@@ -576,6 +594,50 @@ TEST(Reliability, Case11_NonUtf8PathGivesValidJson) {
   ASSERT_TRUE(input && input->Get("path"));
   EXPECT_NE(input->Get("path")->string().find("clip-\xEF\xBF\xBD"),
             std::string::npos);
+}
+
+// --- Fuzz findings -------------------------------------------------------
+
+// Every input a fuzz target of fuzz/ crashed on is kept in
+// tests/data/fuzz/TARGET/: its parser must now end in success or an
+// InputError (exit 2), never another exception or a crash.
+TEST(FuzzRegression, EveryKeptFindingIsAnInputErrorOrParses) {
+  const std::map<std::string, std::function<void(const std::string&)>> parse = {
+      {"tracks_csv",
+       [](const std::string& p) {
+         try {
+           ReadTracksCsv(p);
+         } catch (const InputError&) {
+         }
+         ReadTrajectoriesCsv(p);
+       }},
+      {"trc",
+       [](const std::string& p) {
+         try {
+           ReadTrcFile(p);
+         } catch (const InputError&) {
+         }
+         ReadTrc(p);
+       }},
+      {"c3d", [](const std::string& p) { ReadC3d(p); }},
+      {"markers_yaml", [](const std::string& p) { MarkerSet::Load(p); }},
+      {"camera", [](const std::string& p) { Camera::Load(p); }},
+  };
+  int inputs = 0;
+  for (const auto& [target, run] : parse) {
+    const std::string dir = std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/" + target;
+    if (!fs::exists(dir)) continue;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      ++inputs;
+      try {
+        run(e.path().string());
+      } catch (const InputError&) {
+      } catch (const std::exception& x) {
+        ADD_FAILURE() << e.path() << ": " << x.what();
+      }
+    }
+  }
+  EXPECT_GE(inputs, 1);
 }
 
 }  // namespace

@@ -42,8 +42,23 @@ class Interrupted : public std::runtime_error {
 };
 
 // Installs the recording handlers for SIGINT and SIGTERM (the CLI does, at
-// start-up). A second signal of the same kind ends the process at once.
+// start-up). With nothing to clean up (no staging folder registered) a
+// signal ends the process at once, as by default. Otherwise it is recorded,
+// and when the run has not stopped at a frame within kInterruptGraceSeconds
+// (a long solve, a parser stuck in a library) the registered paths are
+// removed from the handler and the process exits 128 + signal. A second
+// signal of the same kind ends the process at once.
 void InstallInterruptHandlers();
+constexpr int kInterruptGraceSeconds = 3;
+
+// Paths removed when a signal has to end the process from its handler:
+// kind 't' a folder tree, 'f' a file, 'd' a folder when empty. Returns a
+// slot for UnregisterInterruptCleanup (-1 when all 16 are taken).
+int RegisterInterruptCleanup(const std::string& path, char kind);
+void UnregisterInterruptCleanup(int slot);
+// While held (the folder swap), the handler's cleanup waits: it never
+// removes a staging folder that is being renamed into place.
+void HoldInterruptCleanup(bool hold);
 // The recorded signal, 0 when none arrived.
 int InterruptSignal();
 // Throws Interrupted when a signal was recorded.

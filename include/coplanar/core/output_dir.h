@@ -60,6 +60,7 @@ class OutputDir {
   int lock_fd_ = -1;
   std::vector<std::string> created_parents_;  // deepest first
   std::vector<std::string> names_;
+  std::vector<int> cleanup_slots_;  // RegisterInterruptCleanup() slots
   bool committed_ = false;
 };
 
@@ -104,6 +105,7 @@ class AtomicFile {
  private:
   std::string path_;
   std::string temp_;
+  int cleanup_slot_ = -1;
   bool committed_ = false;
 };
 
