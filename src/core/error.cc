@@ -125,7 +125,9 @@ void InstallInterruptHandlers() {
   sigemptyset(&action.sa_mask);
   // The default action returns for a second signal: a user pressing Ctrl-C
   // twice gets the process ended at once.
-  action.sa_flags = SA_RESETHAND;
+  // SA_RESTART: a read or write the signal interrupts is resumed, not
+  // failed with EINTR (which a run would report as a bad file, exit 2).
+  action.sa_flags = SA_RESETHAND | SA_RESTART;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }
