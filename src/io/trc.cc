@@ -161,11 +161,19 @@ TrcFile ReadTrcFile(const std::string& path) {
     if (s.empty() || *end != '\0') fail("'" + s + "' is not a number");
     return v;
   };
+  // Checked before the cast: a count of 4.9e38 is not an int (fuzz/).
+  auto integer = [&](const std::string& text) {
+    const double v = number(text);
+    if (!(std::fabs(v) < 2147483648.0)) {
+      fail("'" + Trim(text) + "' is not an integer in range");
+    }
+    return static_cast<int>(v);
+  };
   auto f = next();
   if (f.empty() || Trim(f[0]) != "PathFileType" || f.size() < 2) {
     fail("not a TRC file (no PathFileType)");
   }
-  trc.path_file_type = static_cast<int>(number(f[1]));
+  trc.path_file_type = integer(f[1]);
   auto names = next();
   auto values = next();
   if (names.empty() || Trim(names[0]) != "DataRate") fail("no DataRate line");
@@ -174,15 +182,15 @@ TrcFile ReadTrcFile(const std::string& path) {
     const std::string& v = values[i];
     if (key == "DataRate") trc.data_rate = number(v);
     if (key == "CameraRate") trc.camera_rate = number(v);
-    if (key == "NumFrames") trc.num_frames = static_cast<int>(number(v));
-    if (key == "NumMarkers") trc.num_markers = static_cast<int>(number(v));
+    if (key == "NumFrames") trc.num_frames = integer(v);
+    if (key == "NumMarkers") trc.num_markers = integer(v);
     if (key == "Units") trc.units = Trim(v);
     if (key == "OrigDataRate") trc.orig_data_rate = number(v);
     if (key == "OrigDataStartFrame") {
-      trc.orig_data_start_frame = static_cast<int>(number(v));
+      trc.orig_data_start_frame = integer(v);
     }
     if (key == "OrigNumFrames")
-      trc.orig_num_frames = static_cast<int>(number(v));
+      trc.orig_num_frames = integer(v);
   }
   auto header = next();
   if (header.size() < 2 || Trim(header[0]) != "Frame#") fail("no Frame# line");
@@ -196,7 +204,7 @@ TrcFile ReadTrcFile(const std::string& path) {
     ++line_no;
     auto fields = SplitTabs(line);
     if (fields.empty() || Trim(fields[0]).empty()) continue;  // blank line
-    trc.frame.push_back(static_cast<int>(number(fields[0])));
+    trc.frame.push_back(integer(fields[0]));
     trc.time_s.push_back(fields.size() > 1 ? number(fields[1]) : NAN);
     std::vector<double> row(width, NAN);
     for (size_t c = 0; c < width && c + 2 < fields.size(); ++c) {
