@@ -180,7 +180,7 @@ MocapData ReadTrc(const std::string& path) {
   if (data.points.empty()) ThrowInputError(path, "no data rows");
   double header_frames = 0;
   if (ParseDouble(header["NumFrames"], &header_frames) &&
-      static_cast<int>(header_frames) != data.num_frames()) {
+      header_frames != data.num_frames()) {  // as doubles: no int cast
     Warn(path + ": header says NumFrames " + header["NumFrames"] + " but " +
          std::to_string(data.num_frames()) + " rows follow; reading the rows");
   }
