@@ -3,8 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "command.h"
 #include "coplanar/core/error.h"
@@ -15,23 +13,11 @@
 #include "coplanar/io/json.h"
 #include "coplanar/render/animation.h"
 #include "coplanar/video/video_writer.h"
+#include "result_folder.h"
 
 namespace coplanar::cli {
 namespace {
 namespace fs = std::filesystem;
-
-// summary.json of the result (null when absent or unreadable).
-Json ReadSummary(const std::string& dir) {
-  std::ifstream in(fs::path(dir) / "summary.json");
-  if (!in) return Json();
-  std::stringstream text;
-  text << in.rdbuf();
-  try {
-    return Json::Parse(text.str());
-  } catch (const std::exception&) {
-    return Json();
-  }
-}
 
 // The input's frame rate from summary.json, else from the rows' times.
 double FrameRate(const Json& summary, const Trajectories3D& t) {
@@ -71,10 +57,10 @@ int RunAnimate(int argc, char** argv) {
   if (!p.Parse(argc, argv)) return kExitOk;
   options.Check();
   video.Check();
-  if (!fs::is_directory(dir)) ThrowInputError(dir, "not a folder");
+  RequireResultFolder(dir);
   Trajectories3D trajectories =
       ReadTrajectoriesCsv((fs::path(dir) / "trajectories.csv").string());
-  const Json summary = ReadSummary(dir);
+  const Json summary = ReadResultSummary(dir);
   if (const Json* unit = summary.is_object() ? summary.Get("units") : nullptr) {
     if (unit->type() == Json::Type::kString) trajectories.unit = unit->string();
   }
@@ -86,7 +72,9 @@ int RunAnimate(int argc, char** argv) {
                                 ? MarkerSet::Load(markers_path)
                                 : MarkerSet::Default();
   if (out.empty()) out = (fs::path(dir) / "animation.mp4").string();
-  const AnimationRenderer renderer(trajectories, markers, options);
+  // The floor of the run's world frame, as `coplanar run` draws it.
+  const AnimationRenderer renderer(trajectories, markers, options,
+                                   FloorFromSummary(summary));
   VideoWriter writer(out, options.width, options.height,
                      FrameRate(summary, trajectories), video);
   Progress progress("animate", trajectories.num_frames());
@@ -95,14 +83,7 @@ int RunAnimate(int argc, char** argv) {
     progress.Update(row + 1);
   }
   writer.Close();
-  // A video written into the result folder belongs to it.
-  std::error_code ec;
-  if (fs::equivalent(fs::path(out).parent_path().empty()
-                         ? fs::path(".")
-                         : fs::path(out).parent_path(),
-                     dir, ec)) {
-    AddToManifest(dir, fs::path(out).filename().string());
-  }
+  AddToFolderWhenInside(dir, out);  // a video written there belongs to it
   progress.Finish();
   std::printf("%s: %d frames, %dx%d, view az %g el %g\n", out.c_str(),
               trajectories.num_frames(), options.width, options.height,

@@ -6,10 +6,10 @@
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
 #include "coplanar/report/report.h"
+#include "result_folder.h"
 
 namespace coplanar::cli {
 namespace {
-namespace fs = std::filesystem;
 
 int RunReport(int argc, char** argv) {
   std::string dir, out;
@@ -27,21 +27,12 @@ int RunReport(int argc, char** argv) {
   p.AddOption("still-width", &options.thumbnail_width,
               "width of the stills, pixels");
   if (!p.Parse(argc, argv)) return kExitOk;
-  if (!std::filesystem::is_directory(dir)) {
-    ThrowInputError(dir, "not a folder");
-  }
+  RequireResultFolder(dir);
   if (out.empty()) out = (std::filesystem::path(dir) / "report.html").string();
   AtomicFile file(out);
   const ReportResult result = WriteReport(dir, file.temp_path(), options);
   file.Commit();
-  // A page written into the result folder belongs to it.
-  std::error_code ec;
-  if (fs::equivalent(fs::path(out).parent_path().empty()
-                         ? fs::path(".")
-                         : fs::path(out).parent_path(),
-                     dir, ec)) {
-    AddToManifest(dir, fs::path(out).filename().string());
-  }
+  AddToFolderWhenInside(dir, out);  // a page written there belongs to it
   std::printf("%s: %d plots, %zu stills\n", out.c_str(), result.plots,
               result.still_frames.size());
   for (const std::string& note : result.notes) {

@@ -483,14 +483,12 @@ RunResult Run(const RunOptions& options) {
     std::unique_ptr<EncodeQueue> animation_writer;
     std::map<int, int> traj_row;
     if (options.write_animation) {
-      // The floor of the world frame, when one was found, in camera terms:
-      // world = R camera + t has its floor at world y = 0, up along +y.
-      WorldFloor floor;
-      if (exported.frame.valid) {
-        const Eigen::Matrix3d& r = exported.frame.world_from_camera;
-        floor.up = r.row(1).transpose();
-        floor.origin = -r.transpose() * exported.frame.translation;
-      }
+      // The floor of the world frame, when one was found.
+      const WorldFloor floor =
+          exported.frame.valid
+              ? WorldFloor::FromWorldFrame(exported.frame.world_from_camera,
+                                           exported.frame.translation)
+              : WorldFloor();
       animation = std::make_unique<AnimationRenderer>(
           trajectories, result.markers, options.animation, floor);
       animation_writer = std::make_unique<EncodeQueue>(

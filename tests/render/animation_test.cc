@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "coplanar/core/error.h"
 #include "coplanar/video/video_reader.h"
@@ -150,6 +152,53 @@ TEST(AnimateCommand, RerendersAResultFolderFrameForFrame) {
   const testing::CommandResult bad =
       testing::RunCoplanar("animate " + (dir / "absent"));
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
+}
+
+TEST(AnimateCommand, DrawsTheFloorOfTheRunsWorldFrame) {
+  // summary.json's world frame of a camera pitched down by 20 degrees: the
+  // re-render stands the legs on that floor, as `coplanar run` draws them.
+  testing::TempDir dir("animate-floor");
+  const Trajectories3D t = testing::MakeWalk(12);
+  WriteTrajectoriesCsv(dir / "trajectories.csv", t);
+  MarkerSet::Default().Save(dir / "markers.yml");
+  const double c = std::cos(20 * M_PI / 180), s = std::sin(20 * M_PI / 180);
+  Eigen::Matrix3d rotation;  // world = rotation * camera + translation
+  rotation << 1, 0, 0, 0, -c, s, 0, -s, -c;
+  const Eigen::Vector3d translation(0, 0.9, 3);
+  testing::WriteText(
+      dir / "summary.json",
+      "{\"input\": {\"fps\": 12}, \"units\": \"m\", \"world_frame\": "
+      "{\"valid\": true, \"world_from_camera\": [[1, 0, 0], [0, " +
+          std::to_string(-c) + ", " + std::to_string(s) + "], [0, " +
+          std::to_string(-s) + ", " + std::to_string(-c) +
+          "]], \"translation\": [0, 0.9, 3]}}\n");
+  const std::string out = dir / "floor.mp4";
+  const testing::CommandResult r = testing::RunCoplanar(
+      "animate " + dir.str() + " --out " + out + " --crf 0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  VideoReader reader(out);
+  VideoFrame frame;
+  ASSERT_TRUE(reader.Read(&frame));
+  const cv::Mat with =
+      AnimationRenderer(t, MarkerSet::Default(), {},
+                        WorldFloor::FromWorldFrame(rotation, translation))
+          .Render(0);
+  const cv::Mat without = AnimationRenderer(t, MarkerSet::Default()).Render(0);
+  // 8x8 blocks whose mean luma differs by more than the colour
+  // conversion's rounding (yuv420p halves the colour resolution of the thin
+  // coloured lines).
+  auto differing = [](const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat ga, gb, diff;
+    cv::cvtColor(a, ga, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(b, gb, cv::COLOR_BGR2GRAY);
+    cv::resize(ga, ga, cv::Size(), 0.125, 0.125, cv::INTER_AREA);
+    cv::resize(gb, gb, cv::Size(), 0.125, 0.125, cv::INTER_AREA);
+    cv::absdiff(ga, gb, diff);
+    return cv::countNonZero(diff > 12);
+  };
+  const int to_with = differing(frame.bgr, with);
+  const int to_without = differing(frame.bgr, without);
+  EXPECT_LT(to_with * 5, to_without) << to_with << " vs " << to_without;
 }
 
 TEST(AnimationOptions, OddSizeIsRejected) {

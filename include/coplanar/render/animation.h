@@ -13,6 +13,7 @@
 // when given (WorldFrame), else the plane through the lowest ankle
 // positions, perpendicular to the camera's vertical.
 #include <Eigen/Core>
+#include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
 #include <string>
@@ -45,6 +46,15 @@ struct WorldFloor {
   Eigen::Vector3d origin = Eigen::Vector3d::Constant(NAN);
   Eigen::Vector3d up = Eigen::Vector3d::Constant(NAN);
   bool valid() const { return origin.allFinite() && up.allFinite(); }
+  // From a world frame (world = rotation * camera + translation, floor at
+  // world y = 0, up along +y): its floor in camera terms.
+  static WorldFloor FromWorldFrame(const Eigen::Matrix3d& world_from_camera,
+                                   const Eigen::Vector3d& translation) {
+    WorldFloor floor;
+    floor.up = world_from_camera.row(1).transpose();
+    floor.origin = -world_from_camera.transpose() * translation;
+    return floor;
+  }
 };
 
 // The scale bar drawn on each frame: a round length in the trajectories'
