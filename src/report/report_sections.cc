@@ -387,58 +387,78 @@ std::string PathsSection(const ReportData& data, int* plots) {
   std::string html;
   const Trajectories3D& traj = data.traj;
   const int N = data.num_rows;
-  const std::vector<LegData>& legs = data.legs;
   const std::string& unit = data.unit;
-  // 3D paths: side (as the camera sees it, y up) and top (depth down).
-  {
-    Range xr, yr, zr;
-    for (const JointTrajectory& j : traj.joints) {
-      for (const Eigen::Vector3d& p : j.camera) {
-        xr.Include(p.x());
-        yr.Include(-p.y());
-        zr.Include(p.z());
-      }
-    }
-    if (xr.Valid()) {
-      SvgChart side("paths-side", "3D paths, side view", xr, yr,
-                    "x (" + unit + ", camera right)",
-                    "height (" + unit + ", camera up)", 520, 330);
-      SvgChart top("paths-top", "3D paths, top view", xr, zr,
-                   "x (" + unit + ", camera right)", "depth z (" + unit + ")",
-                   520, 330);
-      side.EqualAspect();
-      top.EqualAspect();
-      top.FlipY();
-      std::vector<std::pair<std::string, std::string>> legend;
-      for (const LegData& d : legs) {
-        for (size_t k = 0; k < d.chain.size(); ++k) {
-          const JointTrajectory* j = d.chain[k];
-          std::vector<double> x(N), y(N), z(N);
-          for (int i = 0; i < N; ++i) {
-            x[i] = j->camera[i].x();
-            y[i] = -j->camera[i].y();
-            z[i] = j->camera[i].z();
-          }
-          const double opacity = 1.0 - 0.25 * k;
-          side.Line(x, y, d.colour, 1.2, "", opacity);
-          top.Line(x, z, d.colour, 1.2, "", opacity);
-        }
-        legend.emplace_back(d.colour, d.leg);
-      }
-      side.Legend(legend);
-      top.Legend(legend);
-      html +=
-          "<section id=\"paths\"><h2>3D paths of the joints</h2>"
-          "<div class=\"grid\"><div>" +
-          side.Svg() + "<p class=\"note\">Side: as the camera sees it " +
-          "(equal scales).</p></div><div>" + top.Svg() +
-          "<p class=\"note\">Top: depth grows downwards; the spread in "
-          "depth is what one camera measures least well.</p></div></div>"
-          "</section>\n";
-      *plots += 2;
+  // In the floor frame when the run found one (x walking direction, y up,
+  // z right: what a gait lab plots), else as the camera sees it.
+  bool world = false;
+  for (const JointTrajectory& j : traj.joints) {
+    for (const Eigen::Vector3d& p : j.world) world = world || p.allFinite();
+  }
+  // Horizontal, height and across: world x, y, z or camera x, -y, z.
+  auto axes = [&](const JointTrajectory& j, int i) {
+    const Eigen::Vector3d& p = world ? j.world[i] : j.camera[i];
+    return world ? p : Eigen::Vector3d(p.x(), -p.y(), p.z());
+  };
+  Range xr, yr, zr;
+  for (const JointTrajectory& j : traj.joints) {
+    for (int i = 0; i < N; ++i) {
+      const Eigen::Vector3d a = axes(j, i);
+      xr.Include(a.x());
+      yr.Include(a.y());
+      zr.Include(a.z());
     }
   }
-
+  if (!xr.Valid()) return html;
+  const std::string u = " (" + unit + ", ";
+  SvgChart side(
+      "paths-side", "3D paths, side view", xr, yr,
+      world ? "x" + u + "walking direction)" : "x" + u + "camera right)",
+      world ? "height" + u + "above the floor)" : "height" + u + "camera up)",
+      520, 330);
+  SvgChart top(
+      "paths-top", "3D paths, top view", xr, zr,
+      world ? "x" + u + "walking direction)" : "x" + u + "camera right)",
+      world ? "z" + u + "right of the walking direction)"
+            : "depth z (" + unit + ")",
+      520, 330);
+  side.EqualAspect();
+  top.EqualAspect();
+  top.FlipY();
+  std::vector<std::pair<std::string, std::string>> legend;
+  for (const LegData& d : data.legs) {
+    for (size_t k = 0; k < d.chain.size(); ++k) {
+      std::vector<double> x(N), y(N), z(N);
+      for (int i = 0; i < N; ++i) {
+        const Eigen::Vector3d a = axes(*d.chain[k], i);
+        x[i] = a.x();
+        y[i] = a.y();
+        z[i] = a.z();
+      }
+      const double opacity = 1.0 - 0.25 * k;
+      side.Line(x, y, d.colour, 1.2, "", opacity);
+      top.Line(x, z, d.colour, 1.2, "", opacity);
+    }
+    legend.emplace_back(d.colour, d.leg);
+  }
+  side.Legend(legend);
+  top.Legend(legend);
+  html +=
+      "<section id=\"paths\"><h2>3D paths of the joints</h2>"
+      "<div class=\"grid\"><div>" +
+      side.Svg() +
+      (world ? "<p class=\"note\">Side: in the floor frame found from "
+               "the stance ankles (equal scales).</p>"
+             : "<p class=\"note\">Side: as the camera sees it (equal "
+               "scales).</p>") +
+      "</div><div>" + top.Svg() +
+      (world ? "<p class=\"note\">Top: from above. Across the walking "
+               "direction lies mostly the camera's depth, what one "
+               "camera measures least well.</p>"
+             : "<p class=\"note\">Top: depth grows downwards; the "
+               "spread in depth is what one camera measures least "
+               "well.</p>") +
+      "</div></div></section>\n";
+  *plots += 2;
   return html;
 }
 

@@ -9,6 +9,7 @@
 #include <regex>
 
 #include "coplanar/core/error.h"
+#include "coplanar/core/trajectories.h"
 #include "coplanar/io/json.h"
 #include "pipeline/pipeline_test_util.h"
 #include "test_util.h"
@@ -185,6 +186,26 @@ TEST(Report, AnglesSdAndGaitCyclesAreDrawnWhenTheirColumnsExist) {
       SvgById(testing::ReadText(tmp / "aggregated.html"), "knee-cycles");
   EXPECT_NE(aggregated_svg.find("left (2 cycles)"), std::string::npos);
   EXPECT_NE(aggregated_svg.find("fill-opacity"), std::string::npos);
+}
+
+TEST(Report, PathsAreInTheFloorFrameWhenTheRunFoundOne) {
+  testing::TempDir tmp("report-paths");
+  const std::string dir = CopyResult(tmp);
+  WriteReport(dir, tmp / "world.html");
+  const std::string world = SvgById(testing::ReadText(tmp / "world.html"),
+                                    "paths-side");
+  ASSERT_FALSE(world.empty());
+  EXPECT_NE(world.find("walking direction"), std::string::npos);
+  EXPECT_NE(world.find("above the floor"), std::string::npos);
+  // Without the world columns: the camera's axes.
+  Trajectories3D t = ReadTrajectoriesCsv(dir + "/trajectories.csv");
+  for (JointTrajectory& j : t.joints) j.world.clear();
+  WriteTrajectoriesCsv(dir + "/trajectories.csv", t);
+  WriteReport(dir, tmp / "camera.html");
+  const std::string camera = SvgById(testing::ReadText(tmp / "camera.html"),
+                                     "paths-side");
+  EXPECT_NE(camera.find("camera right"), std::string::npos);
+  EXPECT_EQ(camera.find("walking direction"), std::string::npos);
 }
 
 TEST(ReportOptions, BadFieldIsNamed) {
