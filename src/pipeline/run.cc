@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -148,8 +149,9 @@ void CheckReconstructedSomething(const SolveResult& result,
   if (result.windows.empty()) {
     why = "the solver found no window with enough frames";
   } else if (degenerate == static_cast<int>(result.windows.size())) {
-    why = "every window's plane is degenerate (markers on one pixel, or no "
-          "motion)";
+    why =
+        "every window's plane is degenerate (markers on one pixel, or no "
+        "motion)";
   } else {
     why = "every 3D point is missing or not finite (" +
           std::to_string(result.windows.size()) + " windows)";
@@ -229,21 +231,23 @@ Camera ResolveCamera(const RunOptions& options, int width, int height,
   return camera;
 }
 
-RunResult Run(const RunOptions& options) {
-  options.Check();
-  using Clock = std::chrono::steady_clock;
-  RunResult result;
-  RunSummary& summary = result.summary;
-  summary.version = COPLANAR_VERSION;
-  summary.command = options.command_line;
-  summary.input_path = options.video_path;
-  summary.model = options.model;
-  summary.seed = options.seed;
+namespace {
 
-  // --- Inputs first: nothing is created before they are known good. ---
-  result.markers = options.markers_path.empty()
-                       ? MarkerSet::Default()
-                       : MarkerSet::Load(options.markers_path);
+// Stages a result file under its final name (listed in summary.json).
+using StageFn = std::function<std::string(const std::string&)>;
+
+// --- Run()'s steps, in order. ---
+
+// The marker set, the video's size and rate, the camera and the solver's
+// options with the scale (metres always: from the thigh, else the
+// subject's height, Winter's thigh 0.245 x height, else a default height).
+// Nothing is created before the inputs are known good.
+void ResolveInputs(const RunOptions& options, RunResult* result,
+                   SolveOptions* solve_options, double* height_m) {
+  RunSummary& summary = result->summary;
+  result->markers = options.markers_path.empty()
+                        ? MarkerSet::Default()
+                        : MarkerSet::Load(options.markers_path);
   {
     VideoReader probe(options.video_path);
     summary.width = probe.width();
@@ -252,65 +256,63 @@ RunResult Run(const RunOptions& options) {
     summary.frames = probe.frame_count();
   }
   options.exports.Check(summary.fps);  // the filter's cutoff vs the rate
-  result.camera = ResolveCamera(options, summary.width, summary.height,
-                                &summary.camera_source);
-  summary.camera = result.camera;
+  result->camera = ResolveCamera(options, summary.width, summary.height,
+                                 &summary.camera_source);
+  summary.camera = result->camera;
   summary.camera_path = options.camera_path;
   if (summary.camera_source != "file") {
     const std::string w =
         "no calibration: camera from " +
         std::string(summary.camera_source == "hfov" ? "--hfov" : "--focal-px") +
-        " (focal " + Num(result.camera.fx) +
+        " (focal " + Num(result->camera.fx) +
         " px, principal point at the centre, no distortion); the 3D accuracy "
         "depends on how close this is to the real lens";
     Warn(w);
     summary.warnings.push_back(w);
   }
 
-  SolveOptions solve_options = options.solve;
-  solve_options.model = LegModelFromString(options.model);
-  solve_options.seed = options.seed;
-  // Metres always: from the thigh, else the subject's height (Winter's
-  // thigh 0.245 x height), else a default height.
-  double height_m = options.subject_height_m;
+  *solve_options = options.solve;
+  solve_options->model = LegModelFromString(options.model);
+  solve_options->seed = options.seed;
+  double& height = *height_m;
+  height = options.subject_height_m;
   if (options.thigh_length_m > 0) {
-    solve_options.known_thigh_length_m = options.thigh_length_m;
+    solve_options->known_thigh_length_m = options.thigh_length_m;
     summary.scale_source = "thigh-length";
-    if (!(height_m > 0)) height_m = options.thigh_length_m / kThighPerBodyHeight;
+    if (!(height > 0)) height = options.thigh_length_m / kThighPerBodyHeight;
   } else {
-    summary.scale_source = height_m > 0 ? "subject-height" : "default-height";
-    if (!(height_m > 0)) {
-      height_m = kDefaultSubjectHeightM;
+    summary.scale_source = height > 0 ? "subject-height" : "default-height";
+    if (!(height > 0)) {
+      height = kDefaultSubjectHeightM;
       const std::string w =
           "no --thigh-length or --subject-height: metres assume a " +
-          Num(height_m) + " m subject (thigh " +
-          Num(kThighPerBodyHeight * height_m) +
+          Num(height) + " m subject (thigh " +
+          Num(kThighPerBodyHeight * height) +
           " m); lengths, speeds and the floor scale with the true height";
       Warn(w);
       summary.warnings.push_back(w);
     }
-    solve_options.known_thigh_length_m = kThighPerBodyHeight * height_m;
+    solve_options->known_thigh_length_m = kThighPerBodyHeight * height;
   }
-  if (!result.markers.legs.empty()) {
-    solve_options.links = LinksOf(result.markers.legs.front());
+  if (!result->markers.legs.empty()) {
+    solve_options->links = LinksOf(result->markers.legs.front());
   }
-  solve_options.Check();
+  solve_options->Check();
+}
 
-  CreatedFolderGuard folder_guard(options.out_dir);
-  // Throws when not writable, locked by another run, or holding an input.
-  OutputDir out(options.out_dir, {options.video_path, options.camera_path,
-                                  options.markers_path});
-
-  // --- Pass 1: decode, detect, track, label. ---
+// Pass 1: decode, detect, track, label; refuses a video without markers.
+TrackReport TrackPass(const RunOptions& options,
+                      const SolveOptions& solve_options, RunResult* result) {
+  RunSummary& summary = result->summary;
   TrackVideoOptions track_options = options.track;
   track_options.allow_truncated = options.allow_truncated;
-  track_options.markers = result.markers;
+  track_options.markers = result->markers;
   track_options.progress = options.progress && !IsQuiet();
   track_options.Check();
   if (!IsQuiet()) Info("pass 1: decode, detect, track " + options.video_path);
   TrackVideoResult tracked = TrackVideo(options.video_path, track_options);
-  result.tracks = std::move(tracked.tracks);
-  const Tracks2D& tracks = result.tracks;
+  result->tracks = std::move(tracked.tracks);
+  const Tracks2D& tracks = result->tracks;
   summary.timings.push_back(
       {"decode", tracked.seconds_decode, tracks.num_frames()});
   summary.timings.push_back(
@@ -350,17 +352,26 @@ RunResult Run(const RunOptions& options) {
             " frames); check the colours with --markers");
   }
 
-  // --- Solve (on the tracks alone). ---
+  return std::move(tracked.report);
+}
+
+// The solve on the tracks alone, every joint of the tracks in the output,
+// the guard on unanchored model points, and the units.
+void SolveStep(const RunOptions& options, const SolveOptions& solve_options,
+               double height_m, RunResult* result) {
+  using Clock = std::chrono::steady_clock;
+  RunSummary& summary = result->summary;
+  const Tracks2D& tracks = result->tracks;
   if (!IsQuiet()) Info("solving planes and 3D per window");
   auto t_solve = Clock::now();
   try {
-    result.solve = SolveTracks(tracks, result.camera, solve_options);
+    result->solve = SolveTracks(tracks, result->camera, solve_options);
   } catch (const InputError& e) {
     ThrowInputError(options.video_path, e.what());
   }
   summary.timings.push_back({"solve", Seconds(t_solve), tracks.num_frames()});
   ThrowIfInterrupted();  // a signal during the solve: stop before writing
-  Trajectories3D& trajectories = result.solve.trajectories;
+  Trajectories3D& trajectories = result->solve.trajectories;
   // Every leg and joint of the tracks appears in the outputs (NaN when the
   // solver left it out).
   for (const MarkerTrack& m : tracks.markers) {
@@ -369,52 +380,57 @@ RunResult Run(const RunOptions& options) {
   // Guard: model points resting on extrapolations alone become NaN (the
   // clip model's own sd decides instead).
   AnchorReport anchor;
-  if (!result.markers.legs.empty() && !options.solve.clip.enabled) {
+  if (!result->markers.legs.empty() && !options.solve.clip.enabled) {
     anchor =
-        DropUnanchoredModelPoints(tracks, result.markers.legs.front().joints,
+        DropUnanchoredModelPoints(tracks, result->markers.legs.front().joints,
                                   options.anchor, &trajectories);
   }
-  CheckReconstructedSomething(result.solve, options.video_path);
+  CheckReconstructedSomething(result->solve, options.video_path);
   summary.extra["unanchored_model_points_dropped"] = anchor.dropped;
   if (options.solve.clip.enabled) {
     summary.extra["clip_model_points_missing"] =
-        result.solve.clip.points_missing;
+        result->solve.clip.points_missing;
   }
   summary.units = trajectories.unit;
   if (trajectories.unit == "m") {
     summary.units_note =
         "metres: the mean thigh (waist-knee) length is " +
         Num(solve_options.known_thigh_length_m) + " m (" +
-        (summary.scale_source == "thigh-length"
-             ? std::string("--thigh-length")
-             : summary.scale_source == "subject-height"
-                   ? "0.245 x --subject-height " + Num(height_m) + " m"
-                   : "0.245 x a default height of " + Num(height_m) + " m") +
+        (summary.scale_source == "thigh-length" ? std::string("--thigh-length")
+         : summary.scale_source == "subject-height"
+             ? "0.245 x --subject-height " + Num(height_m) + " m"
+             : "0.245 x a default height of " + Num(height_m) + " m") +
         ")";
   } else {
     summary.units_note =
         "relative: 1 = the clip's mean thigh (waist-knee) length; give "
         "--thigh-length METRES for metres";
   }
+}
 
-  // --- Angles and files. ---
-  auto t_write = Clock::now();
-  AnglesOptions angle_options;
-  if (!result.markers.legs.empty() &&
-      result.markers.legs.front().joints.size() >= 3) {
-    const auto& j = result.markers.legs.front().joints;
-    angle_options.waist = j[0];
-    angle_options.knee = j[1];
-    angle_options.ankle = j[2];
+// Knee angles, the world frame, filter and gait events, and each leg's
+// summary with its warnings.
+ExportResult Analyse(const RunOptions& options, double height_m,
+                     RunResult* result, AnglesOptions* angle_options,
+                     ExportOptions* export_options) {
+  RunSummary& summary = result->summary;
+  const Tracks2D& tracks = result->tracks;
+  Trajectories3D& trajectories = result->solve.trajectories;
+  if (!result->markers.legs.empty() &&
+      result->markers.legs.front().joints.size() >= 3) {
+    const auto& j = result->markers.legs.front().joints;
+    angle_options->waist = j[0];
+    angle_options->knee = j[1];
+    angle_options->ankle = j[2];
   }
-  result.angles = ComputeAngles(trajectories, angle_options);
+  result->angles = ComputeAngles(trajectories, *angle_options);
   // World frame, filter, gait events (trajectories get their world points).
   const double rate_hz = summary.fps > 0 ? summary.fps : 30.0;
-  ExportOptions export_options = options.exports;
-  export_options.angles = angle_options;
-  export_options.world.ankle_height = kAnkleHeightPerBodyHeight * height_m;
+  *export_options = options.exports;
+  export_options->angles = *angle_options;
+  export_options->world.ankle_height = kAnkleHeightPerBodyHeight * height_m;
   const ExportResult exported =
-      AnalyseForExport(&trajectories, rate_hz, export_options);
+      AnalyseForExport(&trajectories, rate_hz, *export_options);
   for (const std::string& w : exported.warnings) {
     Warn(w);
     summary.warnings.push_back(w);
@@ -424,15 +440,15 @@ RunResult Run(const RunOptions& options) {
   for (const std::string& leg : tracks.Legs()) {
     std::vector<double> rms;
     double view = NAN, sd = NAN;
-    for (const WindowSolution& w : result.solve.windows) {
+    for (const WindowSolution& w : result->solve.windows) {
       if (w.leg != leg) continue;
       rms.push_back(w.rms_px);
       if (!(view >= w.view_angle_deg)) view = w.view_angle_deg;
       if (!(sd >= w.normal_sd_deg)) sd = w.normal_sd_deg;
     }
-    LegSummary ls =
-        SummariseLeg(trajectories, result.angles, leg, rms, angle_options.waist,
-                     angle_options.knee, angle_options.ankle);
+    LegSummary ls = SummariseLeg(trajectories, result->angles, leg, rms,
+                                 angle_options->waist, angle_options->knee,
+                                 angle_options->ankle);
     ls.view_angle_deg = view;
     ls.normal_sd_deg = sd;
     if (view > kObliqueViewWarnDeg) {
@@ -447,95 +463,95 @@ RunResult Run(const RunOptions& options) {
     }
     summary.legs.push_back(std::move(ls));
   }
-  auto stage = [&](const std::string& name) {
-    summary.outputs.push_back(name);
-    return out.Stage(name);
-  };
-  WriteTracksCsv(stage("tracks2d.csv"), tracks);
-  WriteTrajectoriesCsv(stage("trajectories.csv"), trajectories);
-  WritePlanesCsv(stage("planes.csv"), result.solve.windows);
-  WriteAnglesCsv(stage("angles.csv"), result.angles, &exported.angles);
-  WriteExports(exported, rate_hz, export_options, stage);
-  result.markers.Save(stage("markers.yml"));
-  result.camera.Save(stage("camera.yml"));
-  summary.timings.push_back({"write", Seconds(t_write), 0});
+  return exported;
+}
 
-  // --- Pass 2: decode again, draw, encode. ---
-  if (options.write_overlay) {
-    if (!IsQuiet()) Info("pass 2: overlay.mp4");
-    auto t_render = Clock::now();
-    VideoReaderOptions reader_options;
-    reader_options.allow_truncated = options.allow_truncated;
-    VideoReader reader(options.video_path, reader_options);
-    const double fps = reader.fps() > 0 ? reader.fps()
-                       : tracks.fps > 0 ? tracks.fps
-                                        : 30.0;
-    OverlayRenderer renderer(tracks, &trajectories, &result.angles,
-                             result.camera, result.markers, options.overlay);
-    // yuv420p needs an even size: an odd video gets its last row/column
-    // cropped in the overlay.
-    const int w = reader.width() & ~1, h = reader.height() & ~1;
-    // Each video encodes on its own thread while this one decodes and draws
-    // the next frame (both cores busy; the same frames in the same order).
-    EncodeQueue writer(std::make_unique<VideoWriter>(stage("overlay.mp4"), w,
-                                                     h, fps, options.video));
-    std::unique_ptr<AnimationRenderer> animation;
-    std::unique_ptr<EncodeQueue> animation_writer;
-    std::map<int, int> traj_row;
-    if (options.write_animation) {
-      // The floor of the world frame, when one was found.
-      const WorldFloor floor =
-          exported.frame.valid
-              ? WorldFloor::FromWorldFrame(exported.frame.world_from_camera,
-                                           exported.frame.translation)
-              : WorldFloor();
-      animation = std::make_unique<AnimationRenderer>(
-          trajectories, result.markers, options.animation, floor);
-      animation_writer = std::make_unique<EncodeQueue>(
-          std::make_unique<VideoWriter>(stage("animation.mp4"),
-                                        options.animation.width,
-                                        options.animation.height, fps,
-                                        options.video));
-      for (int i = 0; i < trajectories.num_frames(); ++i) {
-        traj_row[trajectories.frame[i]] = i;
-      }
+// Pass 2: decode again, draw the overlay (and the animation), encode each
+// on its own thread.
+void RenderPass(const RunOptions& options, const ExportResult& exported,
+                const StageFn& stage, RunResult* result) {
+  using Clock = std::chrono::steady_clock;
+  RunSummary& summary = result->summary;
+  const Tracks2D& tracks = result->tracks;
+  const Trajectories3D& trajectories = result->solve.trajectories;
+  if (!IsQuiet()) Info("pass 2: overlay.mp4");
+  auto t_render = Clock::now();
+  VideoReaderOptions reader_options;
+  reader_options.allow_truncated = options.allow_truncated;
+  VideoReader reader(options.video_path, reader_options);
+  const double fps = reader.fps() > 0 ? reader.fps()
+                     : tracks.fps > 0 ? tracks.fps
+                                      : 30.0;
+  OverlayRenderer renderer(tracks, &trajectories, &result->angles,
+                           result->camera, result->markers, options.overlay);
+  // yuv420p needs an even size: an odd video gets its last row/column
+  // cropped in the overlay.
+  const int w = reader.width() & ~1, h = reader.height() & ~1;
+  // Each video encodes on its own thread while this one decodes and draws
+  // the next frame (both cores busy; the same frames in the same order).
+  EncodeQueue writer(std::make_unique<VideoWriter>(stage("overlay.mp4"), w, h,
+                                                   fps, options.video));
+  std::unique_ptr<AnimationRenderer> animation;
+  std::unique_ptr<EncodeQueue> animation_writer;
+  std::map<int, int> traj_row;
+  if (options.write_animation) {
+    // The floor of the world frame, when one was found.
+    const WorldFloor floor =
+        exported.frame.valid
+            ? WorldFloor::FromWorldFrame(exported.frame.world_from_camera,
+                                         exported.frame.translation)
+            : WorldFloor();
+    animation = std::make_unique<AnimationRenderer>(
+        trajectories, result->markers, options.animation, floor);
+    animation_writer =
+        std::make_unique<EncodeQueue>(std::make_unique<VideoWriter>(
+            stage("animation.mp4"), options.animation.width,
+            options.animation.height, fps, options.video));
+    for (int i = 0; i < trajectories.num_frames(); ++i) {
+      traj_row[trajectories.frame[i]] = i;
     }
-    Progress progress("render", tracks.num_frames());
-    VideoFrame frame;
-    long n = 0;
-    while (reader.Read(&frame)) {
-      renderer.Draw(frame.index, &frame.bgr);
-      if (frame.bgr.cols != w || frame.bgr.rows != h) {
-        writer.Push(frame.bgr(cv::Rect(0, 0, w, h)).clone());
-      } else {
-        writer.Push(frame.bgr);
-        frame.bgr = cv::Mat();  // the queue owns that buffer now
-      }
-      if (animation) {
-        auto it = traj_row.find(frame.index);
-        animation_writer->Push(
-            animation->Render(it == traj_row.end() ? -1 : it->second));
-      }
-      progress.Update(++n);
-    }
-    writer.Close();
-    if (animation_writer) animation_writer->Close();
-    progress.Finish();
-    if (n != tracks.num_frames()) {
-      const std::string warn = "pass 2 decoded " + std::to_string(n) +
-                               " frames, pass 1 " +
-                               std::to_string(tracks.num_frames());
-      Warn(warn);
-      summary.warnings.push_back(warn);
-    }
-    summary.timings.push_back({"render", Seconds(t_render), n});
   }
+  Progress progress("render", tracks.num_frames());
+  VideoFrame frame;
+  long n = 0;
+  while (reader.Read(&frame)) {
+    renderer.Draw(frame.index, &frame.bgr);
+    if (frame.bgr.cols != w || frame.bgr.rows != h) {
+      writer.Push(frame.bgr(cv::Rect(0, 0, w, h)).clone());
+    } else {
+      writer.Push(frame.bgr);
+      frame.bgr = cv::Mat();  // the queue owns that buffer now
+    }
+    if (animation) {
+      auto it = traj_row.find(frame.index);
+      animation_writer->Push(
+          animation->Render(it == traj_row.end() ? -1 : it->second));
+    }
+    progress.Update(++n);
+  }
+  writer.Close();
+  if (animation_writer) animation_writer->Close();
+  progress.Finish();
+  if (n != tracks.num_frames()) {
+    const std::string warn = "pass 2 decoded " + std::to_string(n) +
+                             " frames, pass 1 " +
+                             std::to_string(tracks.num_frames());
+    Warn(warn);
+    summary.warnings.push_back(warn);
+  }
+  summary.timings.push_back({"render", Seconds(t_render), n});
+}
 
-  // --- summary.json, then everything appears at once. ---
-  summary.solver_report = result.solve.BriefReport();
+// summary.json (the tracking and windows reports added) and report.html
+// from the staged files, as `coplanar report DIR` reads a finished folder.
+void WriteSummaryAndReport(const RunOptions& options, const TrackReport& report,
+                           const StageFn& stage, RunResult* result) {
+  RunSummary& summary = result->summary;
+  const Tracks2D& tracks = result->tracks;
+  summary.solver_report = result->solve.BriefReport();
   Json& tracking = summary.extra["tracking"] = TracksReportJson(tracks);
   {
-    const TrackReport& rep = tracked.report;
+    const TrackReport& rep = report;
     Json& found = tracking["legs_found"] = Json::Array();
     for (const std::string& l : rep.legs_found) found.Push(l);
     Json& missing = tracking["legs_missing"] = Json::Array();
@@ -547,7 +563,7 @@ RunResult Run(const RunOptions& options) {
     tracking["full_frame_searches"] = rep.full_frame_searches;
     tracking["window_searches"] = rep.window_searches;
   }
-  summary.extra["windows"] = WindowsJson(result.solve.windows);
+  summary.extra["windows"] = WindowsJson(result->solve.windows);
   const std::string report_path =
       options.write_report ? stage("report.html") : std::string();
   WriteSummaryJson(stage("summary.json"), summary);
@@ -556,6 +572,54 @@ RunResult Run(const RunOptions& options) {
     WriteReport(fs::path(report_path).parent_path().string(), report_path,
                 options.report);
   }
+}
+
+}  // namespace
+
+RunResult Run(const RunOptions& options) {
+  options.Check();
+  using Clock = std::chrono::steady_clock;
+  RunResult result;
+  RunSummary& summary = result.summary;
+  summary.version = COPLANAR_VERSION;
+  summary.command = options.command_line;
+  summary.input_path = options.video_path;
+  summary.model = options.model;
+  summary.seed = options.seed;
+  SolveOptions solve_options;
+  double height_m = 0;  // the subject's, from the flags or the default
+  ResolveInputs(options, &result, &solve_options, &height_m);
+
+  CreatedFolderGuard folder_guard(options.out_dir);
+  // Throws when not writable, locked by another run, or holding an input.
+  OutputDir out(options.out_dir, {options.video_path, options.camera_path,
+                                  options.markers_path});
+  const StageFn stage = [&](const std::string& name) {
+    summary.outputs.push_back(name);
+    return out.Stage(name);
+  };
+
+  const TrackReport report = TrackPass(options, solve_options, &result);
+  SolveStep(options, solve_options, height_m, &result);
+
+  auto t_write = Clock::now();
+  AnglesOptions angle_options;
+  ExportOptions export_options;
+  const ExportResult exported =
+      Analyse(options, height_m, &result, &angle_options, &export_options);
+  const Trajectories3D& trajectories = result.solve.trajectories;
+  const double rate_hz = summary.fps > 0 ? summary.fps : 30.0;
+  WriteTracksCsv(stage("tracks2d.csv"), result.tracks);
+  WriteTrajectoriesCsv(stage("trajectories.csv"), trajectories);
+  WritePlanesCsv(stage("planes.csv"), result.solve.windows);
+  WriteAnglesCsv(stage("angles.csv"), result.angles, &exported.angles);
+  WriteExports(exported, rate_hz, export_options, stage);
+  result.markers.Save(stage("markers.yml"));
+  result.camera.Save(stage("camera.yml"));
+  summary.timings.push_back({"write", Seconds(t_write), 0});
+
+  if (options.write_overlay) RenderPass(options, exported, stage, &result);
+  WriteSummaryAndReport(options, report, stage, &result);
   ThrowIfInterrupted();
   out.Commit();
   folder_guard.Keep();
