@@ -49,6 +49,22 @@ cv::Point Px(const Eigen::Vector2d& p) {
           static_cast<int>(std::lround(p.y() * 16))};
 }
 
+// The pixels a polygon of Px() points may touch, anti-aliasing included.
+cv::Rect PixelBox(const std::vector<cv::Point>& polygon) {
+  double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+  for (const cv::Point& q : polygon) {
+    x0 = std::min(x0, q.x / 16.0);
+    y0 = std::min(y0, q.y / 16.0);
+    x1 = std::max(x1, q.x / 16.0);
+    y1 = std::max(y1, q.y / 16.0);
+  }
+  if (!(x0 <= x1 && y0 <= y1)) return {};
+  const int left = static_cast<int>(std::floor(x0)) - 2;
+  const int top = static_cast<int>(std::floor(y0)) - 2;
+  return {left, top, static_cast<int>(std::ceil(x1)) + 3 - left,
+          static_cast<int>(std::ceil(y1)) + 3 - top};
+}
+
 // 1, 2 or 5 times a power of ten, at most `limit`.
 double NiceLengthBelow(double limit) {
   const double mag = std::pow(10.0, std::floor(std::log10(limit)));
@@ -83,6 +99,8 @@ AnimationRenderer::AnimationRenderer(const Trajectories3D& trajectories,
                                      const WorldFloor& floor)
     : trajectories_(trajectories), markers_(markers), options_(options) {
   options_.Check();
+  blank_ = cv::Mat(options_.height, options_.width, CV_8UC3,
+                   cv::Scalar(40, 36, 32));
   const int N = trajectories_.num_frames();
 
   // The level frame: up from the world floor or the camera's vertical.
@@ -265,8 +283,7 @@ Eigen::Vector2d AnimationRenderer::Project(const Eigen::Vector3d& p,
 }
 
 cv::Mat AnimationRenderer::Render(int row) const {
-  const cv::Scalar background(40, 36, 32);
-  cv::Mat img(options_.height, options_.width, CV_8UC3, background);
+  cv::Mat img = blank_.clone();
   if (empty_ || row < 0 || row >= trajectories_.num_frames()) return img;
   const double text_scale = options_.height / 720.0;
   const int thick = std::max(2, options_.height / 150);
@@ -346,8 +363,9 @@ cv::Mat AnimationRenderer::Render(int row) const {
 
   // The planes of the current windows, faintly.
   if (!planes_.empty()) {
-    cv::Mat layer = img.clone();
-    bool drawn = false;
+    cv::Mat layer;  // the planes' bounding box only: blending the whole
+    cv::Rect box;   // frame cost as much as drawing everything else
+    std::vector<std::pair<std::vector<cv::Point>, cv::Scalar>> quads;
     for (const Leg& leg : legs) {
       const int w = leg.chain.front()->window[row];
       auto it = planes_.find({leg.chain.front()->leg, w});
@@ -375,10 +393,19 @@ cv::Mat AnimationRenderer::Render(int row) const {
                                  {p.u_lo, v_hi}}) {
         quad.push_back(Px(Project(p.centre + a * p.u + b * p.v, row)));
       }
-      cv::fillConvexPoly(layer, quad, leg.colour, cv::LINE_AA, 4);
-      drawn = true;
+      quads.emplace_back(quad, leg.colour);
+      box |= PixelBox(quad);
     }
-    if (drawn) cv::addWeighted(layer, 0.14, img, 0.86, 0, img);
+    box &= cv::Rect(0, 0, img.cols, img.rows);
+    if (!quads.empty() && box.area() > 0) {
+      cv::Mat roi = img(box);
+      layer = roi.clone();
+      for (auto& [quad, colour] : quads) {
+        for (cv::Point& q : quad) q -= box.tl() * 16;  // shift 4: 1/16 px
+        cv::fillConvexPoly(layer, quad, colour, cv::LINE_AA, 4);
+      }
+      cv::addWeighted(layer, 0.14, roi, 0.86, 0, roi);
+    }
   }
 
   // Ankle trails.

@@ -98,6 +98,9 @@ class AnimationRenderer {
   ScaleBar scale_bar_;
   std::map<std::pair<std::string, int>, PlanePatch> planes_;  // leg, window
   bool empty_ = true;
+  // The empty frame, filled once: copying it is a memcpy, filling a 3-channel
+  // Mat with a colour is several times slower (a tenth of `run`'s profile).
+  cv::Mat blank_;
 };
 
 }  // namespace coplanar
