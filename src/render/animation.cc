@@ -99,8 +99,8 @@ AnimationRenderer::AnimationRenderer(const Trajectories3D& trajectories,
                                      const WorldFloor& floor)
     : trajectories_(trajectories), markers_(markers), options_(options) {
   options_.Check();
-  blank_ = cv::Mat(options_.height, options_.width, CV_8UC3,
-                   cv::Scalar(40, 36, 32));
+  blank_ =
+      cv::Mat(options_.height, options_.width, CV_8UC3, cv::Scalar(40, 36, 32));
   const int N = trajectories_.num_frames();
 
   // The level frame: up from the world floor or the camera's vertical.
@@ -232,46 +232,49 @@ AnimationRenderer::AnimationRenderer(const Trajectories3D& trajectories,
   scale_bar_.pixels = scale_bar_.length * pixels_per_unit_;
   scale_bar_.label = ScaleLabel(scale_bar_.length, trajectories_.unit);
 
-  // Each leg's window plane: the least-squares plane of its points, drawn
-  // as the rectangle that covers them (the points lie on the solver's
-  // plane, so this is that plane without reading planes.csv).
-  if (options_.draw_planes) {
-    std::map<std::pair<std::string, int>, std::vector<Eigen::Vector3d>> pts;
-    for (const JointTrajectory& j : trajectories_.joints) {
-      for (int i = 0; i < N; ++i) {
-        if (j.window[i] >= 0 && j.camera[i].allFinite()) {
-          pts[{j.leg, j.window[i]}].push_back(j.camera[i]);
-        }
+  if (options_.draw_planes) FitPlanePatches();
+}
+
+// Each leg's window plane: the least-squares plane of its points, drawn as
+// the rectangle that covers them (the points lie on the solver's plane, so
+// this is that plane without reading planes.csv).
+void AnimationRenderer::FitPlanePatches() {
+  const int N = trajectories_.num_frames();
+  std::map<std::pair<std::string, int>, std::vector<Eigen::Vector3d>> pts;
+  for (const JointTrajectory& j : trajectories_.joints) {
+    for (int i = 0; i < N; ++i) {
+      if (j.window[i] >= 0 && j.camera[i].allFinite()) {
+        pts[{j.leg, j.window[i]}].push_back(j.camera[i]);
       }
     }
-    for (const auto& [key, p] : pts) {
-      if (p.size() < 6) continue;
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (const auto& q : p) c += q;
-      c /= p.size();
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& q : p) cov += (q - c) * (q - c).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-      if (eig.eigenvalues()(1) <= 1e-12 * eig.eigenvalues()(2)) continue;
-      const Eigen::Vector3d n = eig.eigenvectors().col(0);
-      Eigen::Vector3d u = up_ - up_.dot(n) * n;
-      if (u.norm() < 0.2) u = eig.eigenvectors().col(2);
-      u.normalize();
-      const Eigen::Vector3d v = n.cross(u);
-      PlanePatch patch{c, u, v, 0, 0, 0, 0};
-      for (const auto& q : p) {
-        patch.u_lo = std::min(patch.u_lo, (q - c).dot(u));
-        patch.u_hi = std::max(patch.u_hi, (q - c).dot(u));
-        patch.v_lo = std::min(patch.v_lo, (q - c).dot(v));
-        patch.v_hi = std::max(patch.v_hi, (q - c).dot(v));
-      }
-      const double pad = 0.1 * (patch.u_hi - patch.u_lo);
-      patch.u_lo -= pad;
-      patch.u_hi += pad;
-      patch.v_lo -= pad;
-      patch.v_hi += pad;
-      planes_[key] = patch;
+  }
+  for (const auto& [key, p] : pts) {
+    if (p.size() < 6) continue;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& q : p) c += q;
+    c /= p.size();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& q : p) cov += (q - c) * (q - c).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    if (eig.eigenvalues()(1) <= 1e-12 * eig.eigenvalues()(2)) continue;
+    const Eigen::Vector3d n = eig.eigenvectors().col(0);
+    Eigen::Vector3d u = up_ - up_.dot(n) * n;
+    if (u.norm() < 0.2) u = eig.eigenvectors().col(2);
+    u.normalize();
+    const Eigen::Vector3d v = n.cross(u);
+    PlanePatch patch{c, u, v, 0, 0, 0, 0};
+    for (const auto& q : p) {
+      patch.u_lo = std::min(patch.u_lo, (q - c).dot(u));
+      patch.u_hi = std::max(patch.u_hi, (q - c).dot(u));
+      patch.v_lo = std::min(patch.v_lo, (q - c).dot(v));
+      patch.v_hi = std::max(patch.v_hi, (q - c).dot(v));
     }
+    const double pad = 0.1 * (patch.u_hi - patch.u_lo);
+    patch.u_lo -= pad;
+    patch.u_hi += pad;
+    patch.v_lo -= pad;
+    patch.v_hi += pad;
+    planes_[key] = patch;
   }
 }
 
@@ -285,50 +288,54 @@ Eigen::Vector2d AnimationRenderer::Project(const Eigen::Vector3d& p,
 cv::Mat AnimationRenderer::Render(int row) const {
   cv::Mat img = blank_.clone();
   if (empty_ || row < 0 || row >= trajectories_.num_frames()) return img;
-  const double text_scale = options_.height / 720.0;
   const int thick = std::max(2, options_.height / 150);
+  DrawFloorGrid(&img, row);
+  const std::vector<DrawnLeg> legs = LegsFarToNear(row);
+  if (!planes_.empty()) DrawPlanes(&img, row, legs);
+  DrawFigure(&img, row, legs, thick);
+  DrawLabels(&img, row, legs, thick);
+  return img;
+}
 
-  // Floor grid at the scale bar's spacing, fixed in the world: it scrolls
-  // as the walker advances.
-  {
-    const Eigen::Vector3d right = view_from_camera_.transpose().col(0);
-    Eigen::Vector3d e_r = right - right.dot(up_) * up_;
-    if (e_r.norm() < 1e-6) e_r = Eigen::Vector3d::UnitX();
-    e_r.normalize();
-    const Eigen::Vector3d e_f = up_.cross(e_r);
-    const Eigen::Vector3d& c = centres_[row];
-    const double step = scale_bar_.length;
-    const double half_span =
-        0.75 * std::max(options_.width, options_.height) / pixels_per_unit_;
-    const int lines = std::min(60, static_cast<int>(half_span / step) + 1);
-    const double r0 = std::floor(c.dot(e_r) / step) * step;
-    const double f0 = std::floor(c.dot(e_f) / step) * step;
-    for (int k = -lines; k <= lines; ++k) {
-      const double r = r0 + k * step, f = f0 + k * step;
-      const Eigen::Vector3d a =
-          floor_point_ + r * e_r + (f0 - lines * step) * e_f;
-      const Eigen::Vector3d b =
-          floor_point_ + r * e_r + (f0 + lines * step) * e_f;
-      const Eigen::Vector3d d =
-          floor_point_ + (r0 - lines * step) * e_r + f * e_f;
-      const Eigen::Vector3d e =
-          floor_point_ + (r0 + lines * step) * e_r + f * e_f;
-      cv::line(img, Px(Project(a, row)), Px(Project(b, row)),
-               cv::Scalar(78, 72, 66), 1, cv::LINE_AA, 4);
-      cv::line(img, Px(Project(d, row)), Px(Project(e, row)),
-               cv::Scalar(78, 72, 66), 1, cv::LINE_AA, 4);
-    }
+// The floor grid at the scale bar's spacing, fixed in the world: it
+// scrolls as the walker advances.
+void AnimationRenderer::DrawFloorGrid(cv::Mat* img, int row) const {
+  const Eigen::Vector3d right = view_from_camera_.transpose().col(0);
+  Eigen::Vector3d e_r = right - right.dot(up_) * up_;
+  if (e_r.norm() < 1e-6) e_r = Eigen::Vector3d::UnitX();
+  e_r.normalize();
+  const Eigen::Vector3d e_f = up_.cross(e_r);
+  const Eigen::Vector3d& c = centres_[row];
+  const double step = scale_bar_.length;
+  const double half_span =
+      0.75 * std::max(options_.width, options_.height) / pixels_per_unit_;
+  const int lines = std::min(60, static_cast<int>(half_span / step) + 1);
+  const double r0 = std::floor(c.dot(e_r) / step) * step;
+  const double f0 = std::floor(c.dot(e_f) / step) * step;
+  for (int k = -lines; k <= lines; ++k) {
+    const double r = r0 + k * step, f = f0 + k * step;
+    const Eigen::Vector3d a =
+        floor_point_ + r * e_r + (f0 - lines * step) * e_f;
+    const Eigen::Vector3d b =
+        floor_point_ + r * e_r + (f0 + lines * step) * e_f;
+    const Eigen::Vector3d d =
+        floor_point_ + (r0 - lines * step) * e_r + f * e_f;
+    const Eigen::Vector3d e =
+        floor_point_ + (r0 + lines * step) * e_r + f * e_f;
+    cv::line(*img, Px(Project(a, row)), Px(Project(b, row)),
+             cv::Scalar(78, 72, 66), 1, cv::LINE_AA, 4);
+    cv::line(*img, Px(Project(d, row)), Px(Project(e, row)),
+             cv::Scalar(78, 72, 66), 1, cv::LINE_AA, 4);
   }
+}
 
-  struct Leg {
-    const LegMarkers* markers;
-    std::vector<const JointTrajectory*> chain;
-    cv::Scalar colour, dim;
-    double depth;
-  };
-  std::vector<Leg> legs;
+// Each leg's chain and colours, the far leg first so that the near one is
+// drawn over it.
+std::vector<AnimationRenderer::DrawnLeg> AnimationRenderer::LegsFarToNear(
+    int row) const {
+  std::vector<DrawnLeg> legs;
   for (const std::string& name : trajectories_.Legs()) {
-    Leg leg;
+    DrawnLeg leg;
     leg.markers = markers_.FindLeg(name);
     leg.colour = leg.markers
                      ? cv::Scalar(leg.markers->paint_b, leg.markers->paint_g,
@@ -357,59 +364,68 @@ cv::Mat AnimationRenderer::Render(int row) const {
     leg.depth = n ? leg.depth / n : 0;
     legs.push_back(leg);
   }
-  // Far leg first, so that the near one is drawn over it.
-  std::sort(legs.begin(), legs.end(),
-            [](const Leg& a, const Leg& b) { return a.depth > b.depth; });
+  std::sort(legs.begin(), legs.end(), [](const DrawnLeg& a, const DrawnLeg& b) {
+    return a.depth > b.depth;
+  });
 
-  // The planes of the current windows, faintly.
-  if (!planes_.empty()) {
-    cv::Mat layer;  // the planes' bounding box only: blending the whole
-    cv::Rect box;   // frame cost as much as drawing everything else
-    std::vector<std::pair<std::vector<cv::Point>, cv::Scalar>> quads;
-    for (const Leg& leg : legs) {
-      const int w = leg.chain.front()->window[row];
-      auto it = planes_.find({leg.chain.front()->leg, w});
-      if (w < 0 || it == planes_.end()) continue;
-      const PlanePatch& p = it->second;
-      // Around the leg as it is now (a window may span the whole walk): as
-      // wide as the plane is tall, centred on the leg's points.
-      Eigen::Vector3d now = Eigen::Vector3d::Zero();
-      int n = 0;
-      for (const JointTrajectory* j : leg.chain) {
-        if (j->camera[row].allFinite()) {
-          now += j->camera[row];
-          ++n;
-        }
+  return legs;
+}
+
+// The planes of the current windows, faintly.
+void AnimationRenderer::DrawPlanes(cv::Mat* img, int row,
+                                   const std::vector<DrawnLeg>& legs) const {
+  cv::Mat layer;  // the planes' bounding box only: blending the whole
+  cv::Rect box;   // frame cost as much as drawing everything else
+  std::vector<std::pair<std::vector<cv::Point>, cv::Scalar>> quads;
+  for (const DrawnLeg& leg : legs) {
+    const int w = leg.chain.front()->window[row];
+    auto it = planes_.find({leg.chain.front()->leg, w});
+    if (w < 0 || it == planes_.end()) continue;
+    const PlanePatch& p = it->second;
+    // Around the leg as it is now (a window may span the whole walk): as
+    // wide as the plane is tall, centred on the leg's points.
+    Eigen::Vector3d now = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const JointTrajectory* j : leg.chain) {
+      if (j->camera[row].allFinite()) {
+        now += j->camera[row];
+        ++n;
       }
-      if (n == 0) continue;
-      const double v_mid = (now / n - p.centre).dot(p.v);
-      const double half = 0.5 * (p.u_hi - p.u_lo);
-      const double v_lo = std::max(p.v_lo, v_mid - half);
-      const double v_hi = std::min(p.v_hi, v_mid + half);
-      std::vector<cv::Point> quad;
-      for (const auto& [a, b] : {std::pair{p.u_lo, v_lo},
-                                 {p.u_hi, v_lo},
-                                 {p.u_hi, v_hi},
-                                 {p.u_lo, v_hi}}) {
-        quad.push_back(Px(Project(p.centre + a * p.u + b * p.v, row)));
-      }
-      quads.emplace_back(quad, leg.colour);
-      box |= PixelBox(quad);
     }
-    box &= cv::Rect(0, 0, img.cols, img.rows);
-    if (!quads.empty() && box.area() > 0) {
-      cv::Mat roi = img(box);
-      layer = roi.clone();
-      for (auto& [quad, colour] : quads) {
-        for (cv::Point& q : quad) q -= box.tl() * 16;  // shift 4: 1/16 px
-        cv::fillConvexPoly(layer, quad, colour, cv::LINE_AA, 4);
-      }
-      cv::addWeighted(layer, 0.14, roi, 0.86, 0, roi);
+    if (n == 0) continue;
+    const double v_mid = (now / n - p.centre).dot(p.v);
+    const double half = 0.5 * (p.u_hi - p.u_lo);
+    const double v_lo = std::max(p.v_lo, v_mid - half);
+    const double v_hi = std::min(p.v_hi, v_mid + half);
+    std::vector<cv::Point> quad;
+    for (const auto& [a, b] : {std::pair{p.u_lo, v_lo},
+                               {p.u_hi, v_lo},
+                               {p.u_hi, v_hi},
+                               {p.u_lo, v_hi}}) {
+      quad.push_back(Px(Project(p.centre + a * p.u + b * p.v, row)));
     }
+    quads.emplace_back(quad, leg.colour);
+    box |= PixelBox(quad);
   }
+  box &= cv::Rect(0, 0, img->cols, img->rows);
+  if (!quads.empty() && box.area() > 0) {
+    cv::Mat roi = (*img)(box);
+    layer = roi.clone();
+    for (auto& [quad, colour] : quads) {
+      for (cv::Point& q : quad) q -= box.tl() * 16;  // shift 4: 1/16 px
+      cv::fillConvexPoly(layer, quad, colour, cv::LINE_AA, 4);
+    }
+    cv::addWeighted(layer, 0.14, roi, 0.86, 0, roi);
+  }
+}
 
+// Ankle trails, the pelvis line, links and joints (dim where the model
+// placed them).
+void AnimationRenderer::DrawFigure(cv::Mat* img, int row,
+                                   const std::vector<DrawnLeg>& legs,
+                                   int thick) const {
   // Ankle trails.
-  for (const Leg& leg : legs) {
+  for (const DrawnLeg& leg : legs) {
     const JointTrajectory* foot = leg.chain.back();
     for (int i = std::max(1, row - options_.trail_frames + 1); i <= row; ++i) {
       const Eigen::Vector3d& a = foot->camera[i - 1];
@@ -417,7 +433,7 @@ cv::Mat AnimationRenderer::Render(int row) const {
       if (!a.allFinite() || !b.allFinite()) continue;
       const double fade = 0.35 + 0.65 * (i - row + options_.trail_frames) /
                                      std::max(1, options_.trail_frames);
-      cv::line(img, Px(Project(a, row)), Px(Project(b, row)),
+      cv::line(*img, Px(Project(a, row)), Px(Project(b, row)),
                leg.colour * (0.6 * fade), std::max(1, thick / 2), cv::LINE_AA,
                4);
     }
@@ -428,14 +444,13 @@ cv::Mat AnimationRenderer::Render(int row) const {
     const Eigen::Vector3d& a = legs[0].chain.front()->camera[row];
     const Eigen::Vector3d& b = legs[1].chain.front()->camera[row];
     if (a.allFinite() && b.allFinite()) {
-      cv::line(img, Px(Project(a, row)), Px(Project(b, row)),
+      cv::line(*img, Px(Project(a, row)), Px(Project(b, row)),
                cv::Scalar(210, 210, 210), thick, cv::LINE_AA, 4);
     }
   }
 
   // Links and joints; the knee angle beside the knee.
-  int panel_y = static_cast<int>(34 * text_scale);
-  for (const Leg& leg : legs) {
+  for (const DrawnLeg& leg : legs) {
     const auto& chain = leg.chain;
     for (size_t k = 0; k + 1 < chain.size(); ++k) {
       const Eigen::Vector3d& a = chain[k]->camera[row];
@@ -443,25 +458,35 @@ cv::Mat AnimationRenderer::Render(int row) const {
       if (!a.allFinite() || !b.allFinite()) continue;
       const bool measured = chain[k]->source[row] == PointSource::kMeasured &&
                             chain[k + 1]->source[row] == PointSource::kMeasured;
-      cv::line(img, Px(Project(a, row)), Px(Project(b, row)),
+      cv::line(*img, Px(Project(a, row)), Px(Project(b, row)),
                measured ? leg.colour : leg.dim, 2 * thick, cv::LINE_AA, 4);
     }
     for (const JointTrajectory* j : chain) {
       const Eigen::Vector3d& p = j->camera[row];
       if (!p.allFinite()) continue;
       cv::circle(
-          img, Px(Project(p, row)), 16 * (2 * thick),
+          *img, Px(Project(p, row)), 16 * (2 * thick),
           j->source[row] == PointSource::kMeasured ? leg.colour : leg.dim, -1,
           cv::LINE_AA, 4);
     }
   }
+}
+
+// The knee angles (beside each knee and in the corner panel), the scale bar
+// and the frame's caption.
+void AnimationRenderer::DrawLabels(cv::Mat* img, int row,
+                                   const std::vector<DrawnLeg>& legs,
+                                   int thick) const {
+  const double text_scale = options_.height / 720.0;
+  int panel_y = static_cast<int>(34 * text_scale);
   // Knee numbers: beside each knee, and in the corner panel.
-  std::vector<const Leg*> by_name;
-  for (const Leg& leg : legs) by_name.push_back(&leg);
-  std::sort(by_name.begin(), by_name.end(), [](const Leg* a, const Leg* b) {
-    return a->chain.front()->leg < b->chain.front()->leg;
-  });
-  for (const Leg* leg : by_name) {
+  std::vector<const DrawnLeg*> by_name;
+  for (const DrawnLeg& leg : legs) by_name.push_back(&leg);
+  std::sort(by_name.begin(), by_name.end(),
+            [](const DrawnLeg* a, const DrawnLeg* b) {
+              return a->chain.front()->leg < b->chain.front()->leg;
+            });
+  for (const DrawnLeg* leg : by_name) {
     if (leg->chain.size() < 3) continue;
     const double knee =
         KneeFlexionDeg(leg->chain[0]->camera[row], leg->chain[1]->camera[row],
@@ -474,7 +499,7 @@ cv::Mat AnimationRenderer::Render(int row) const {
       const Eigen::Vector2d k = Project(leg->chain[1]->camera[row], row);
       char small[16];
       std::snprintf(small, sizeof(small), "%.0f", knee);
-      cv::putText(img, small,
+      cv::putText(*img, small,
                   cv::Point(static_cast<int>(k.x() + 3 * thick),
                             static_cast<int>(k.y() - 2 * thick)),
                   cv::FONT_HERSHEY_SIMPLEX, 0.7 * text_scale, leg->colour,
@@ -482,7 +507,7 @@ cv::Mat AnimationRenderer::Render(int row) const {
     } else {
       std::snprintf(text, sizeof(text), "%s knee    -", name.c_str());
     }
-    cv::putText(img, text, {static_cast<int>(16 * text_scale), panel_y},
+    cv::putText(*img, text, {static_cast<int>(16 * text_scale), panel_y},
                 cv::FONT_HERSHEY_SIMPLEX, 0.8 * text_scale, leg->colour,
                 std::max(1, thick / 2), cv::LINE_AA);
     panel_y += static_cast<int>(32 * text_scale);
@@ -494,10 +519,10 @@ cv::Mat AnimationRenderer::Render(int row) const {
     const int y0 = options_.height - static_cast<int>(44 * text_scale);
     const int x1 = x0 + static_cast<int>(std::lround(scale_bar_.pixels));
     const cv::Scalar white(235, 235, 235);
-    cv::line(img, {x0, y0}, {x1, y0}, white, thick, cv::LINE_AA);
-    cv::line(img, {x0, y0 - 2 * thick}, {x0, y0 + 2 * thick}, white, thick);
-    cv::line(img, {x1, y0 - 2 * thick}, {x1, y0 + 2 * thick}, white, thick);
-    cv::putText(img, scale_bar_.label, {x1 + 3 * thick, y0 + thick},
+    cv::line(*img, {x0, y0}, {x1, y0}, white, thick, cv::LINE_AA);
+    cv::line(*img, {x0, y0 - 2 * thick}, {x0, y0 + 2 * thick}, white, thick);
+    cv::line(*img, {x1, y0 - 2 * thick}, {x1, y0 + 2 * thick}, white, thick);
+    cv::putText(*img, scale_bar_.label, {x1 + 3 * thick, y0 + thick},
                 cv::FONT_HERSHEY_SIMPLEX, 0.65 * text_scale, white, 1,
                 cv::LINE_AA);
   }
@@ -509,12 +534,11 @@ cv::Mat AnimationRenderer::Render(int row) const {
           ? trajectories_.time_s[row]
           : 0.0,
       options_.azimuth_deg, options_.elevation_deg, trajectories_.unit.c_str());
-  cv::putText(img, text,
+  cv::putText(*img, text,
               {static_cast<int>(20 * text_scale),
                options_.height - static_cast<int>(12 * text_scale)},
               cv::FONT_HERSHEY_SIMPLEX, 0.55 * text_scale,
               cv::Scalar(190, 190, 190), 1, cv::LINE_AA);
-  return img;
 }
 
 }  // namespace coplanar

@@ -1,6 +1,6 @@
 #pragma once
-// animation.mp4 (docs/reference.md "Files"): the recovered 3D legs re-animated from
-// a new viewpoint, drawn to fill the frame. An orthographic virtual camera
+// animation.mp4 (docs/reference.md "Files"): the recovered 3D legs re-animated
+// from a new viewpoint, drawn to fill the frame. An orthographic virtual camera
 // follows the walker (centred on the smoothed centre of each frame's
 // points) at one scale for the clip, chosen so that the largest frame's
 // legs fill the picture: azimuth 0° looks as the real camera did, 90° along
@@ -83,6 +83,21 @@ class AnimationRenderer {
   const Eigen::Vector3d& up() const { return up_; }
 
  private:
+  struct DrawnLeg {  // one leg as drawn in a frame
+    const LegMarkers* markers;
+    std::vector<const JointTrajectory*> chain;  // top to bottom
+    cv::Scalar colour, dim;                     // measured, from the model
+    double depth;                               // along the view, for order
+  };
+  void FitPlanePatches();  // planes_, from the trajectories' windows
+  void DrawFloorGrid(cv::Mat* img, int row) const;
+  std::vector<DrawnLeg> LegsFarToNear(int row) const;
+  void DrawPlanes(cv::Mat* img, int row,
+                  const std::vector<DrawnLeg>& legs) const;
+  void DrawFigure(cv::Mat* img, int row, const std::vector<DrawnLeg>& legs,
+                  int thick) const;
+  void DrawLabels(cv::Mat* img, int row, const std::vector<DrawnLeg>& legs,
+                  int thick) const;
   struct PlanePatch {  // a window's plane around its points
     Eigen::Vector3d centre, u, v;
     double u_lo, u_hi, v_lo, v_hi;
