@@ -144,68 +144,75 @@ std::string CalibrateResult::BriefReport() const {
   return s.str();
 }
 
-CalibrateResult Calibrate(const std::string& input,
-                          const CalibrateOptions& options) {
-  options.Check();
-  CalibrateResult result;
-  result.input = input;
-  const cv::Size pattern(options.board_cols, options.board_rows);
-  int width = 0, height = 0;
+namespace {
 
+// The board's inner corners in one image, refined to sub-pixel; false when
+// the board is not found. Found on an image at most detect_width wide (the
+// search's cost grows with the pixels; a board that fills a fraction of a
+// 4K frame is still many pixels per square there), then refined at full
+// resolution.
+bool FindBoard(const cv::Mat& bgr, const CalibrateOptions& options,
+               std::vector<Eigen::Vector2d>* found) {
+  const cv::Size pattern(options.board_cols, options.board_rows);
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  const double scale =
+      std::min(1.0, static_cast<double>(options.detect_width) / gray.cols);
+  cv::Mat search = gray;
+  if (scale < 1) {
+    cv::resize(gray, search, cv::Size(), scale, scale, cv::INTER_AREA);
+  }
+  std::vector<cv::Point2f> corners;
+  if (!cv::findChessboardCorners(search, pattern, corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH |
+                                     cv::CALIB_CB_NORMALIZE_IMAGE |
+                                     cv::CALIB_CB_FAST_CHECK)) {
+    return false;
+  }
+  for (cv::Point2f& c : corners) {
+    c = (c + cv::Point2f(0.5f, 0.5f)) / static_cast<float>(scale) -
+        cv::Point2f(0.5f, 0.5f);
+  }
+  // Sub-pixel refinement in a window of about a third of a square.
+  double square_px = 1e9;
+  for (int r = 0; r < pattern.height; ++r) {
+    for (int c = 0; c + 1 < pattern.width; ++c) {
+      const cv::Point2f d =
+          corners[r * pattern.width + c + 1] - corners[r * pattern.width + c];
+      square_px = std::min<double>(square_px, std::hypot(d.x, d.y));
+    }
+  }
+  const int half = std::clamp(static_cast<int>(square_px / 3), 2, 11);
+  cv::cornerSubPix(
+      gray, corners, cv::Size(half, half), cv::Size(-1, -1),
+      cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 40,
+                       0.001));
+  found->clear();
+  for (const cv::Point2f& p : corners) found->emplace_back(p.x, p.y);
+  return true;
+}
+
+// Every board in the input (a folder of images, or frames spread evenly
+// over a video): result->views, frames_examined and the image size.
+void CollectViews(const std::string& input, const CalibrateOptions& options,
+                  CalibrateResult* result, int* width, int* height) {
   auto detect = [&](const cv::Mat& bgr, int index, const std::string& name) {
-    if (width == 0) {
-      width = bgr.cols;
-      height = bgr.rows;
-    } else if (bgr.cols != width || bgr.rows != height) {
+    if (*width == 0) {
+      *width = bgr.cols;
+      *height = bgr.rows;
+    } else if (bgr.cols != *width || bgr.rows != *height) {
       ThrowInputError(input, name + " is " + std::to_string(bgr.cols) + "x" +
                                  std::to_string(bgr.rows) + ", the first " +
-                                 std::to_string(width) + "x" +
-                                 std::to_string(height));
+                                 std::to_string(*width) + "x" +
+                                 std::to_string(*height));
     }
-    ++result.frames_examined;
-    cv::Mat gray;
-    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-    // Found on an image at most detect_width wide (the search's cost grows
-    // with the pixels; a board that fills a fraction of a 4K frame is still
-    // many pixels per square there), then refined at full resolution.
-    const double scale =
-        std::min(1.0, static_cast<double>(options.detect_width) / gray.cols);
-    cv::Mat search = gray;
-    if (scale < 1) {
-      cv::resize(gray, search, cv::Size(), scale, scale, cv::INTER_AREA);
-    }
-    std::vector<cv::Point2f> corners;
-    if (!cv::findChessboardCorners(search, pattern, corners,
-                                   cv::CALIB_CB_ADAPTIVE_THRESH |
-                                       cv::CALIB_CB_NORMALIZE_IMAGE |
-                                       cv::CALIB_CB_FAST_CHECK)) {
-      return;
-    }
-    for (cv::Point2f& c : corners) {
-      c = (c + cv::Point2f(0.5f, 0.5f)) / static_cast<float>(scale) -
-          cv::Point2f(0.5f, 0.5f);
-    }
-    // Sub-pixel refinement in a window of about a third of a square.
-    double square_px = 1e9;
-    for (int r = 0; r < pattern.height; ++r) {
-      for (int c = 0; c + 1 < pattern.width; ++c) {
-        const cv::Point2f d =
-            corners[r * pattern.width + c + 1] - corners[r * pattern.width + c];
-        square_px = std::min<double>(square_px, std::hypot(d.x, d.y));
-      }
-    }
-    const int half = std::clamp(static_cast<int>(square_px / 3), 2, 11);
-    cv::cornerSubPix(
-        gray, corners, cv::Size(half, half), cv::Size(-1, -1),
-        cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 40,
-                         0.001));
+    ++result->frames_examined;
     CalibrationView v;
+    if (!FindBoard(bgr, options, &v.corners)) return;
     v.frame = index;
     v.name = name;
-    for (const cv::Point2f& p : corners) v.corners.emplace_back(p.x, p.y);
-    result.views.push_back(std::move(v));
+    result->views.push_back(std::move(v));
   };
-
   if (fs::is_directory(input)) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(input)) {
@@ -221,23 +228,66 @@ CalibrateResult Calibrate(const std::string& input,
       }
       detect(img, static_cast<int>(i), files[i].filename().string());
     }
-  } else {
-    VideoReader reader(input);
-    const long count = reader.frame_count();
-    // Frames spread evenly over the clip (every one for a short clip).
-    const long step =
-        count > options.max_frames
-            ? (count + options.max_frames - 1) / options.max_frames
-            : 1;
-    VideoFrame frame;
-    while (reader.Read(&frame)) {
-      if (frame.index % step != 0) continue;
-      detect(frame.bgr, frame.index, "frame " + std::to_string(frame.index));
-    }
-    if (result.frames_examined == 0) {
-      ThrowInputError(input, "no frame could be decoded");
-    }
+    return;
   }
+  VideoReader reader(input);
+  const long count = reader.frame_count();
+  // Frames spread evenly over the clip (every one for a short clip).
+  const long step = count > options.max_frames
+                        ? (count + options.max_frames - 1) / options.max_frames
+                        : 1;
+  VideoFrame frame;
+  while (reader.Read(&frame)) {
+    if (frame.index % step != 0) continue;
+    detect(frame.bgr, frame.index, "frame " + std::to_string(frame.index));
+  }
+  if (result->frames_examined == 0) {
+    ThrowInputError(input, "no frame could be decoded");
+  }
+}
+
+// OpenCV's calibration on the views `use`: K, dist and each view's RMS
+// reprojection error; returns the overall RMS, pixels.
+double SolveViews(const std::vector<int>& use,
+                  const std::vector<cv::Point3f>& board_points, int flags,
+                  cv::Size size, CalibrateResult* result, cv::Mat* K,
+                  cv::Mat* dist) {
+  std::vector<std::vector<cv::Point3f>> object(use.size(), board_points);
+  std::vector<std::vector<cv::Point2f>> image;
+  for (int i : use) {
+    std::vector<cv::Point2f> pts;
+    for (const auto& p : result->views[i].corners) {
+      pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+    image.push_back(std::move(pts));
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  *K = cv::Mat();
+  *dist = cv::Mat();
+  const double rms =
+      cv::calibrateCamera(object, image, size, *K, *dist, rvecs, tvecs, flags);
+  for (size_t k = 0; k < use.size(); ++k) {
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(board_points, rvecs[k], tvecs[k], *K, *dist, projected);
+    double sum = 0;
+    for (size_t j = 0; j < projected.size(); ++j) {
+      const cv::Point2f d = projected[j] - image[k][j];
+      sum += d.x * d.x + d.y * d.y;
+    }
+    result->views[use[k]].rms_px = std::sqrt(sum / projected.size());
+  }
+  return rms;
+}
+
+}  // namespace
+
+CalibrateResult Calibrate(const std::string& input,
+                          const CalibrateOptions& options) {
+  options.Check();
+  CalibrateResult result;
+  result.input = input;
+  int width = 0, height = 0;
+  CollectViews(input, options, &result, &width, &height);
   result.boards_found = static_cast<int>(result.views.size());
   char board[64];
   std::snprintf(board, sizeof(board), "%dx%d", options.board_cols,
@@ -275,34 +325,9 @@ CalibrateResult Calibrate(const std::string& input,
   if (!options.estimate_k3) flags |= cv::CALIB_FIX_K3;
   if (!options.estimate_tangential) flags |= cv::CALIB_ZERO_TANGENT_DIST;
   cv::Mat K, dist;
-  auto solve = [&](const std::vector<int>& use) {
-    std::vector<std::vector<cv::Point3f>> object(use.size(), board_points);
-    std::vector<std::vector<cv::Point2f>> image;
-    for (int i : use) {
-      std::vector<cv::Point2f> pts;
-      for (const auto& p : result.views[i].corners) {
-        pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
-      }
-      image.push_back(std::move(pts));
-    }
-    std::vector<cv::Mat> rvecs, tvecs;
-    K = cv::Mat();
-    dist = cv::Mat();
-    const double rms = cv::calibrateCamera(
-        object, image, cv::Size(width, height), K, dist, rvecs, tvecs, flags);
-    for (size_t k = 0; k < use.size(); ++k) {
-      std::vector<cv::Point2f> projected;
-      cv::projectPoints(board_points, rvecs[k], tvecs[k], K, dist, projected);
-      double sum = 0;
-      for (size_t j = 0; j < projected.size(); ++j) {
-        const cv::Point2f d = projected[j] - image[k][j];
-        sum += d.x * d.x + d.y * d.y;
-      }
-      result.views[use[k]].rms_px = std::sqrt(sum / projected.size());
-    }
-    return rms;
-  };
-  double rms = solve(chosen);
+  const cv::Size size(width, height);
+  double rms =
+      SolveViews(chosen, board_points, flags, size, &result, &K, &dist);
   // Outliers (a blurred or mis-detected board): dropped once, then solved
   // again without them.
   std::vector<double> errors;
@@ -327,7 +352,9 @@ CalibrateResult Calibrate(const std::string& input,
                                " px); calibration needs at least " +
                                std::to_string(options.min_views));
   }
-  if (kept.size() != chosen.size()) rms = solve(kept);
+  if (kept.size() != chosen.size()) {
+    rms = SolveViews(kept, board_points, flags, size, &result, &K, &dist);
+  }
   for (int i : chosen) result.views[i].chosen = true;
   result.views_used = static_cast<int>(kept.size());
   result.rms_px = rms;
