@@ -50,9 +50,10 @@ int RunRun(int argc, char** argv) {
                    "exports' frame: world (floor from the stance ankles, x "
                    "walking direction, y up, z right) | camera (y up)");
   parser.AddOption("export", &exports,
-                   "exports to write: trc,mot,bvh,csv (events.csv, cycles.csv) "
-                   "or all");
-  parser.AddOption("trc-units", &trc_units, "trajectories.trc in m | mm");
+                   "exports to write: trc,c3d,mot,bvh,csv (events.csv, "
+                   "cycles.csv) or all");
+  parser.AddOption("trc-units", &trc_units,
+                   "trajectories.trc and .c3d in m | mm");
   parser.AddOption("filter-hz", &o.exports.filter.cutoff_hz,
                    "zero-lag Butterworth low-pass cutoff of the exports, Hz");
   parser.AddOption("filter-order", &o.exports.filter.order,

@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "coplanar/analysis/c3d_export.h"
 #include "coplanar/core/error.h"
 #include "coplanar/io/bvh.h"
 #include "coplanar/io/mot.h"
@@ -9,12 +10,14 @@
 namespace coplanar {
 
 void ExportOptions::SetExports(const std::string& list) {
-  write_trc = write_mot = write_csv = write_bvh = false;
+  write_trc = write_c3d = write_mot = write_csv = write_bvh = false;
   std::stringstream s(list);
   std::string name;
   while (std::getline(s, name, ',')) {
     if (name == "trc") {
       write_trc = true;
+    } else if (name == "c3d") {
+      write_c3d = true;
     } else if (name == "mot") {
       write_mot = true;
     } else if (name == "csv") {
@@ -22,10 +25,10 @@ void ExportOptions::SetExports(const std::string& list) {
     } else if (name == "bvh") {
       write_bvh = true;
     } else if (name == "all") {
-      write_trc = write_mot = write_csv = write_bvh = true;
+      write_trc = write_c3d = write_mot = write_csv = write_bvh = true;
     } else if (!name.empty()) {
       throw InputError("--export: '" + name +
-                       "' is not an export (trc, mot, csv, bvh, all)");
+                       "' is not an export (trc, c3d, mot, csv, bvh, all)");
     }
   }
 }
@@ -131,6 +134,12 @@ std::vector<std::string> WriteExports(
     trc.rate_hz = rate_hz;
     trc.axes = world ? TrcAxes::kWorld : TrcAxes::kYUp;
     WriteTrc(path("trajectories.trc"), r.filtered, trc);
+  }
+  if (options.write_c3d) {
+    TrcOptions c3d = options.trc;
+    c3d.axes = world ? TrcAxes::kWorld : TrcAxes::kYUp;
+    WriteTrajectoriesC3d(path("trajectories.c3d"), r.filtered, r.gait, rate_hz,
+                         c3d);
   }
   if (options.write_mot) WriteMot(path("angles.mot"), r.angles);
   if (options.write_bvh && world) {

@@ -43,14 +43,6 @@ std::string Coordinate(double v, int digits) {
   return buffer;
 }
 
-// Millimetres on request, when the trajectories are in metres.
-std::string OutputUnit(const std::string& unit, TrcUnits units) {
-  return unit == "m" && units == TrcUnits::kMillimetres ? "mm" : unit;
-}
-double Scale(const std::string& unit, TrcUnits units) {
-  return unit == "m" && units == TrcUnits::kMillimetres ? 1000.0 : 1.0;
-}
-
 double RateFromTimes(const std::vector<double>& t) {
   if (t.size() < 2) return 0.0;
   const double span = t.back() - t.front();
@@ -59,6 +51,23 @@ double RateFromTimes(const std::vector<double>& t) {
 }
 
 }  // namespace
+
+std::string TrcUnit(const std::string& unit, TrcUnits units) {
+  return unit == "m" && units == TrcUnits::kMillimetres ? "mm" : unit;
+}
+
+Eigen::Vector3d TrcPoint(const JointTrajectory& j, size_t row,
+                         const std::string& unit, const TrcOptions& options) {
+  const bool world = options.axes == TrcAxes::kWorld;
+  const Eigen::Vector3d p = !world               ? j.camera[row]
+                            : j.world.size() > row ? j.world[row]
+                                                   : Eigen::Vector3d::Constant(NAN);
+  if (!p.allFinite()) return Eigen::Vector3d::Constant(NAN);
+  const double scale =
+      unit == "m" && options.units == TrcUnits::kMillimetres ? 1000.0 : 1.0;
+  const double sign = options.axes == TrcAxes::kYUp ? -1.0 : 1.0;
+  return scale * Eigen::Vector3d(p.x(), sign * p.y(), sign * p.z());
+}
 
 void WriteTrc(const std::string& path, const Trajectories3D& t,
               const TrcOptions& options) {
@@ -70,7 +79,7 @@ void WriteTrc(const std::string& path, const Trajectories3D& t,
   out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
          "OrigDataStartFrame\tOrigNumFrames\n";
   const int first_frame = t.num_frames() > 0 ? t.frame.front() + 1 : 1;
-  const std::string units = OutputUnit(t.unit, options.units);
+  const std::string units = TrcUnit(t.unit, options.units);
   out << Fixed(rate, 2) << '\t' << Fixed(rate, 2) << '\t' << t.num_frames()
       << '\t' << n_markers << '\t' << units << '\t' << Fixed(rate, 2) << '\t'
       << first_frame << '\t' << t.num_frames() << "\n";
@@ -87,16 +96,11 @@ void WriteTrc(const std::string& path, const Trajectories3D& t,
     out << 'X' << m << "\tY" << m << "\tZ" << m << '\t';
   }
   out << "\n\n";
-  const double sign = options.axes == TrcAxes::kYUp ? -1.0 : 1.0;
-  const bool world = options.axes == TrcAxes::kWorld;
-  const double scale = Scale(t.unit, options.units);
   for (size_t i = 0; i < t.frame.size(); ++i) {
     // Frame# counts from 1 in TRC; keep the video's numbering (+1).
     out << t.frame[i] + 1 << '\t' << Fixed(t.time_s[i], 6) << '\t';
     for (const JointTrajectory& j : t.joints) {
-      const Eigen::Vector3d p = !world                ? j.camera[i]
-                                : j.world.size() > i ? j.world[i]
-                                                      : Eigen::Vector3d::Constant(NAN);
+      const Eigen::Vector3d p = TrcPoint(j, i, t.unit, options);
       // A gap is three empty fields: both of OpenSim's readers take it as
       // missing (legacy MarkerData: three tabs in a row), "NaN" only the
       // newer one.
@@ -104,9 +108,9 @@ void WriteTrc(const std::string& path, const Trajectories3D& t,
         out << "\t\t\t";
         continue;
       }
-      out << Coordinate(scale * p.x(), options.digits) << '\t'
-          << Coordinate(scale * sign * p.y(), options.digits) << '\t'
-          << Coordinate(scale * sign * p.z(), options.digits) << '\t';
+      out << Coordinate(p.x(), options.digits) << '\t'
+          << Coordinate(p.y(), options.digits) << '\t'
+          << Coordinate(p.z(), options.digits) << '\t';
     }
     out << '\n';
   }
@@ -210,6 +214,12 @@ TrcFile ReadTrcFile(const std::string& path) {
     for (size_t c = 0; c < width && c + 2 < fields.size(); ++c) {
       const std::string s = Trim(fields[c + 2]);
       if (!s.empty()) row[c] = number(s);
+    }
+    for (size_t c = width + 2; c < fields.size(); ++c) {
+      if (!Trim(fields[c]).empty()) {
+        ++trc.rows_with_extra_columns;
+        break;
+      }
     }
     trc.rows.push_back(std::move(row));
   }

@@ -8,6 +8,7 @@
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
 #include "coplanar/io/json.h"
+#include "coplanar/io/c3d.h"
 #include "coplanar/io/trc.h"
 #include "coplanar/video/video_reader.h"
 #include "coplanar/video/video_writer.h"
@@ -64,7 +65,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
       "tracks2d.csv",     "trajectories.csv", "planes.csv",  "angles.csv",
       "trajectories.trc", "summary.json",     "overlay.mp4", "animation.mp4",
       "markers.yml",      "camera.yml",       "angles.mot",  "events.csv",
-      "cycles.csv",       "legs.bvh",         "report.html"};
+      "cycles.csv",       "legs.bvh",         "report.html", "trajectories.c3d"};
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
@@ -135,6 +136,13 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   ASSERT_EQ(trc.markers.size(), 6u);
   EXPECT_EQ(trc.markers[0], "R.Waist");
   EXPECT_NEAR(trc.data_rate, 30.0, 1e-9);
+  // C3D: the TRC's markers, unit, rate and frames (tests/analysis has the
+  // point-by-point comparison).
+  const C3dFile c3d = ReadC3dFile(out / "trajectories.c3d");
+  EXPECT_EQ(c3d.labels, trc.markers);
+  EXPECT_EQ(c3d.units, "m");
+  EXPECT_EQ(c3d.num_frames(), 45);
+  EXPECT_NEAR(c3d.rate_hz, 30.0, 1e-5);
 
   // The copies repeat the run.
   EXPECT_NO_THROW(Camera::Load(out / "camera.yml"));

@@ -1,8 +1,8 @@
 #pragma once
 // The files the field opens, made from the solved trajectories: the world
 // (floor) frame, the zero-lag filter, gait events and cycles, and the
-// exports (TRC, .mot, events.csv / cycles.csv). See docs/files.md and
-// docs/gait.md.
+// exports (TRC, C3D, .mot, BVH, events.csv / cycles.csv). See
+// docs/files.md and docs/gait.md.
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,6 +19,7 @@ namespace coplanar {
 struct ExportOptions {
   // Which exports to write (--export trc,c3d,bvh,mot,csv; default all).
   bool write_trc = true;  // trajectories.trc
+  bool write_c3d = true;  // trajectories.c3d (points and gait events)
   bool write_mot = true;  // angles.mot
   bool write_csv = true;  // events.csv, cycles.csv
   bool write_bvh = true;  // legs.bvh

@@ -40,13 +40,21 @@ struct TrcOptions {
 // ("third" -> "Third.Waist").
 std::string TrcMarkerName(const std::string& leg, const std::string& joint);
 
+// The unit written: "mm" for metres with TrcUnits::kMillimetres, else
+// `unit` (the trajectories').
+std::string TrcUnit(const std::string& unit, TrcUnits units);
+
+// Row `row` of `j` as the TRC writes it (axes and unit of `options`;
+// `unit` is the trajectories'); NaN for a gap. The C3D export uses it too.
+Eigen::Vector3d TrcPoint(const JointTrajectory& j, size_t row,
+                         const std::string& unit, const TrcOptions& options);
+
 // Units: "m" when the trajectories are in metres, else their relative unit
 // (e.g. "thigh"). Throws InputError naming the file on a write failure.
 void WriteTrc(const std::string& path, const Trajectories3D& trajectories,
               const TrcOptions& options = {});
 
 // The parsed header of a TRC file and its data (tests; reading back).
-// Named apart from synth's ReadTrc(), which reads motion for synthesis.
 struct TrcFile {
   int path_file_type = 0;
   double data_rate = 0, camera_rate = 0;
@@ -59,10 +67,15 @@ struct TrcFile {
   std::vector<double> time_s;
   // rows[i][3*m + c]: coordinate c of marker m in row i; NaN for a gap.
   std::vector<std::vector<double>> rows;
+  // Rows with values in columns beyond the named markers (ignored): a
+  // recorded file whose header names fewer markers than its data holds.
+  int rows_with_extra_columns = 0;
 };
 
 // Reads a TRC file (tab separated; CRLF tolerated; short rows padded with
-// gaps). Throws InputError naming the file and line on a malformed header.
+// gaps; columns beyond the named markers counted, not read). The one TRC
+// reader: synth's ReadTrc() converts its result. Throws InputError naming
+// the file and line on a malformed header.
 TrcFile ReadTrcFile(const std::string& path);
 
 }  // namespace coplanar

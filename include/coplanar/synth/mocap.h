@@ -1,6 +1,7 @@
 #pragma once
-// Readers for recorded marker motion: OpenSim/Motion Analysis TRC and C3D
-// (Intel and DEC, integer and float). Used by `coplanar synth --motion`.
+// Recorded marker motion for `coplanar synth --motion`: TRC and C3D read by
+// the io module's readers (io/trc.h ReadTrcFile, io/c3d.h ReadC3dFile),
+// converted to metres, with warnings for a recorded file's inconsistencies.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
