@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "coplanar/analysis/c3d_export.h"
+#include "coplanar/analysis/hip_flexion.h"
 #include "coplanar/core/error.h"
 #include "coplanar/io/bvh.h"
 #include "coplanar/io/mot.h"
@@ -110,6 +111,10 @@ ExportResult AnalyseForExport(Trajectories3D* t, double rate_hz,
     gait.knee = options.angles.knee;
     gait.ankle = options.angles.ankle;
     r.gait = AnalyseGait(r.filtered, r.angles, rate_hz, gait);
+    HipFlexionOptions hip;
+    hip.waist = options.angles.waist;
+    hip.knee = options.angles.knee;
+    AddHipFlexion(r.filtered, &r.angles, hip);
   }
   r.gait_json = GaitJson(r.gait, t->unit);
   Json& f = r.gait_json["filter"] = Json::Object();

@@ -71,7 +71,9 @@ TEST(TrajectoriesC3d, SameMarkersPointsGapsAndEventsAsTheTrcAndEventsCsv) {
       for (int k = 0; k < 3; ++k)  // TRC: 6 digits, C3D: floats (7)
         ASSERT_NEAR(p[k], q[k], 1e-5 * std::max(1.0, std::abs(q[k])));
       // Millimetres in the world frame: y up, the waist above the floor.
-      if (c.labels[m] == "R.Waist") EXPECT_NEAR(p.y(), 850.0, 1e-3);
+      if (c.labels[m] == "R.Waist") {
+        EXPECT_NEAR(p.y(), 850.0, 1e-3);
+      }
     }
   }
   EXPECT_EQ(gaps, 10 + 6);

@@ -143,6 +143,12 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   EXPECT_EQ(c3d.units, "m");
   EXPECT_EQ(c3d.num_frames(), 45);
   EXPECT_NEAR(c3d.rate_hz, 30.0, 1e-5);
+  // angles.mot: knee and hip columns (a world frame was found).
+  const std::string mot = testing::ReadText(out / "angles.mot");
+  EXPECT_NE(mot.find("nColumns=5\n"), std::string::npos);
+  EXPECT_NE(mot.find("time\tknee_angle_r\tknee_angle_l\thip_flexion_r\t"
+                     "hip_flexion_l\n"),
+            std::string::npos);
 
   // The copies repeat the run.
   EXPECT_NO_THROW(Camera::Load(out / "camera.yml"));

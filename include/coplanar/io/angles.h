@@ -25,6 +25,9 @@ struct LegAngles {
   std::vector<double> knee_flexion_deg;  // per frame; NaN when undefined
   std::vector<PointSource> source;       // worst source of the three joints
   std::vector<double> sd_deg;  // per frame, the flexion's sd; NaN = unknown
+  // Per frame, hip flexion in the world frame (analysis/hip_flexion.h);
+  // empty when not computed (no world frame), NaN when undefined.
+  std::vector<double> hip_flexion_deg;
 };
 
 struct AnglesResult {
