@@ -1,3 +1,3 @@
 coplanar_add_module(detect
-  SOURCES detector.cc circle_fit.cc
+  SOURCES detector.cc circle_fit.cc disc_fit.cc
   DEPS coplanar_core opencv_core opencv_imgproc)

@@ -9,6 +9,7 @@
 
 #include "coplanar/core/error.h"
 #include "coplanar/detect/circle_fit.h"
+#include "coplanar/detect/disc_fit.h"
 
 namespace coplanar {
 namespace {
@@ -174,6 +175,12 @@ void DetectOptions::Check() const {
   }
   if (!(min_visible_arc_deg >= 30) || min_visible_arc_deg > 360) {
     BadOption("min_visible_arc_deg", min_visible_arc_deg, "need 30 .. 360");
+  }
+  if (!(max_partial_sd_fraction > 0)) {
+    BadOption("max_partial_sd_fraction", max_partial_sd_fraction, "need > 0");
+  }
+  if (!(max_partial_cover > 0) || max_partial_cover > 1) {
+    BadOption("max_partial_cover", max_partial_cover, "need 0 < c <= 1");
   }
   if (!(fit_edge_deficit_px >= 0) || fit_edge_deficit_px > 10) {
     BadOption("fit_edge_deficit_px", fit_edge_deficit_px, "need 0 .. 10 px");
@@ -436,6 +443,22 @@ OutlineFit MarkerDetector::Impl::FitOutline(
   out.sd_px = fit.sd_px;
   out.visible_arc_deg = fit.visible_arc_deg;
   out.covered = std::clamp(1 - m0 / disc, 0.0, 1.0);
+  // The outline's circle finds the disc; the disc model fitted to every
+  // weight of the box measures it (see disc_fit.h).
+  const DiscFit model =
+      FitDisc(weight, width, height, static_cast<int>(ox), static_cast<int>(oy), f, fit.centre, fit.radius, prior_radius);
+  if (model.ok && (model.centre - fit.centre).norm() < 0.5 * fit.radius) {
+    out.pixel = model.centre + Eigen::Vector2d(ox, oy);
+    out.radius_px = model.area_radius;
+    out.sd_px = model.sd_px;
+    out.covered = model.covered;
+  }
+  // Beyond about half hidden the fit's centre rests on too little of the
+  // disc (0.1-9 px off on H.264 clips at 55-90 % covered).
+  if (out.covered > options.max_partial_cover ||
+      out.sd_px > options.max_partial_sd_fraction * out.radius_px) {
+    out.ok = false;
+  }
   return out;
 }
 
@@ -676,6 +699,12 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     if (want_fit && d.area_px >= 0.3 * min_area) {
       d.fit = FitOutline(samples, region.cols, region.rows, ox, oy, m0,
                          prior_radius);
+      // A centre outside the image is extrapolated, not measured.
+      if (d.fit.ok && !(d.fit.pixel.x() >= 0 && d.fit.pixel.y() >= 0 &&
+                        d.fit.pixel.x() <= bgr.cols - 1 &&
+                        d.fit.pixel.y() <= bgr.rows - 1)) {
+        d.fit.ok = false;
+      }
     }
     if (!whole) {
       if (!d.fit.ok) {
@@ -752,7 +781,8 @@ std::vector<Detection> DetectMarkers(const cv::Mat& bgr,
       << static_cast<int>(options.weighting) << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
       << options.reject_border << ' ' << options.refine_margin_px << ' '
       << options.fit_partial << ' ' << options.min_visible_arc_deg << ' '
-      << options.fit_edge_deficit_px;
+      << options.fit_edge_deficit_px << ' ' << options.max_partial_cover << ' '
+      << options.max_partial_sd_fraction;
   if (!cached || cached_key != key.str()) {
     cached = std::make_unique<MarkerDetector>(markers, options);
     cached_key = key.str();

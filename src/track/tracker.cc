@@ -19,6 +19,11 @@ constexpr double kReacquireMotionMin = 0.02;
 // A partly covered blob's circle has the marker's radius within this
 // fraction (the fit ties it to the radius given in the search window).
 constexpr double kPartialRadiusTolerance = 0.25;
+// A leg found in part is compared with a tracked leg: its top joint lies
+// within this fraction of that leg's chain length of the other's height
+// (the waists share the pelvis), the joints below within 2x and 3x as
+// much (the swing leg's knee and ankle rise).
+constexpr double kRefHeightTolerance = 0.25;
 
 using Vec2 = Eigen::Vector2d;
 
@@ -827,7 +832,8 @@ void MarkerTracker::Impl::Rebind(int leg_index,
       if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
       Detection& d = all[blob.det];
       // A predicted joint may take a partly covered blob (measured by its
-      // circle); a lost one only a whole marker.
+      // disc); a lost one only a whole marker (a clutter piece fitted as a
+      // disc of the marker's size, kept by its links, was taken once).
       if (s.has_pos ? !MeasurementOk(leg, s, d)
                     : d.partial || !ShapeOk(leg, s, d)) {
         continue;
@@ -997,100 +1003,118 @@ void MarkerTracker::Impl::Acquire(int leg_index,
     for (;;) {
       for (int j = 0; j < k; ++j) idx[j] = j;
       for (;;) {
-        std::vector<Vec2> p(k);
-        double rmin = 1e18, rmax = 0, moved_max = 0, moved_min = 1e18;
-        for (int j = 0; j < k; ++j) {
-          const Blob& blob = leg.blobs[cand[idx[j]]];
-          const Detection& d = all[blob.det];
-          p[j] = d.pixel;
-          rmin = std::min(rmin, d.radius_px);
-          rmax = std::max(rmax, d.radius_px);
-          moved_max = std::max(moved_max, blob.moved);
-          moved_min = std::min(moved_min, blob.moved);
-        }
-        bool ok = rmax <= options.radius_ratio_max * rmin;
-        // Markers look alike: one much less round than the others is
-        // partly hidden.
-        double cmax = 0;
-        for (int j = 0; j < k; ++j) {
-          cmax = std::max(cmax, all[leg.blobs[cand[idx[j]]].det].circularity);
-        }
-        for (int j = 0; j < k && ok; ++j) {
-          const Detection& d = all[leg.blobs[cand[idx[j]]].det];
-          ok = d.circularity >= cmax * (1 - ShapeTolerance(d.radius_px));
-        }
-        double own_chain = 0, lmin = 1e18, lmax = 0, score = 0;
-        for (int j = 0; j + 1 < k && ok; ++j) {
-          const Vec2 d = p[j + 1] - p[j];
-          const double len = d.norm();
-          ok = d.y() > 0 && std::abs(d.x()) <= max_tan * d.y() &&
-               len >= options.min_link_radii * 0.5 * (rmin + rmax) *
-                          (slots[j + 1] - slots[j]);
-          const double per_link = len / (slots[j + 1] - slots[j]);
-          lmin = std::min(lmin, per_link);
-          lmax = std::max(lmax, per_link);
-          own_chain += len;
-          if (ref) {
-            double expected = 0;
-            for (int q = slots[j]; q < slots[j + 1]; ++q) {
-              expected += ref->link[q];
-            }
-            const double ratio = len / expected;
-            ok = ok && ratio <= 1.5 && ratio >= 1 / 1.5;
-            score += std::pow(std::log(ratio), 2);
+        // The combination in image order, then every order of its members
+        // below the topmost: a lower joint may rise above the one before it
+        // (the ankle above the knee in running swing, on stairs).
+        std::vector<int> order = idx;
+        do {
+          std::vector<Vec2> p(k);
+          double rmin = 1e18, rmax = 0, moved_max = 0, moved_min = 1e18;
+          for (int j = 0; j < k; ++j) {
+            const Blob& blob = leg.blobs[cand[order[j]]];
+            const Detection& d = all[blob.det];
+            p[j] = d.pixel;
+            rmin = std::min(rmin, d.radius_px);
+            rmax = std::max(rmax, d.radius_px);
+            moved_max = std::max(moved_max, blob.moved);
+            moved_min = std::min(moved_min, blob.moved);
           }
-        }
-        ok = ok && lmax <= options.link_ratio_max * lmin;
-        // Consecutive links bend by at most max_bend_deg (knee flexion).
-        for (int j = 0; j + 2 < k && ok; ++j) {
-          if (slots[j + 1] - slots[j] != 1 || slots[j + 2] - slots[j + 1] != 1) {
-            continue;
+          bool ok = rmax <= options.radius_ratio_max * rmin;
+          // Markers look alike: one much less round than the others is
+          // partly hidden.
+          double cmax = 0;
+          for (int j = 0; j < k; ++j) {
+            cmax = std::max(cmax, all[leg.blobs[cand[order[j]]].det].circularity);
           }
-          const Vec2 a = (p[j + 1] - p[j]).normalized();
-          const Vec2 b = (p[j + 2] - p[j + 1]).normalized();
-          ok = a.dot(b) >= std::cos(options.max_bend_deg * M_PI / 180.0);
-        }
-        const double chain = k == n ? own_chain : ref_chain;
-        ok = ok && moved_max >= options.confirm_motion * chain &&
-             moved_min >= 0.02 * chain;
-        // A leg is rigid: over the frames its blobs were all seen, each
-        // link kept its length (blobs of foliage or noise that flicker
-        // between neighbours do not).
-        if (ok) {
-          std::vector<const Blob*> members(k);
-          for (int j = 0; j < k; ++j) members[j] = &leg.blobs[cand[idx[j]]];
-          // Without another leg to compare with, ask for longer proof.
-          ok = RigidChain(members,
-                          ref ? options.confirm_frames
-                              : 2 * options.confirm_frames,
-                          0.6 * options.link_tolerance);
-        }
-        if (ok && ref) {
-          ok = own_chain <= 2 * ref_chain;
           for (int j = 0; j < k && ok; ++j) {
-            if (std::isnan(ref_y[slots[j]])) continue;
-            const double dy = (p[j].y() - ref_y[slots[j]]) / ref_chain;
-            ok = std::abs(dy) <= 0.25;
-            score += dy * dy * 4;
+            const Detection& d = all[leg.blobs[cand[order[j]]].det];
+            ok = d.circularity >= cmax * (1 - ShapeTolerance(d.radius_px));
           }
-        }
-        if (ok) {
-          if (k >= 3) {
-            const double mean = own_chain / (slots[k - 1] - slots[0]);
-            for (int j = 0; j + 1 < k; ++j) {
-              const double per_link =
-                  (p[j + 1] - p[j]).norm() / (slots[j + 1] - slots[j]);
-              score += std::pow(std::log(per_link / mean), 2);
+          double own_chain = 0, lmin = 1e18, lmax = 0, score = 0;
+          for (int j = 0; j + 1 < k && ok; ++j) {
+            const Vec2 d = p[j + 1] - p[j];
+            const double len = d.norm();
+            // The chain's first link (the thigh) hangs from its top joint;
+            // the links below swing freely, limited by the bend.
+            ok = (j > 0 ||
+                  (d.y() > 0 && std::abs(d.x()) <= max_tan * d.y())) &&
+                 len >= options.min_link_radii * 0.5 * (rmin + rmax) *
+                            (slots[j + 1] - slots[j]);
+            const double per_link = len / (slots[j + 1] - slots[j]);
+            lmin = std::min(lmin, per_link);
+            lmax = std::max(lmax, per_link);
+            own_chain += len;
+            if (ref) {
+              double expected = 0;
+              for (int q = slots[j]; q < slots[j + 1]; ++q) {
+                expected += ref->link[q];
+              }
+              const double ratio = len / expected;
+              ok = ok && ratio <= 1.5 && ratio >= 1 / 1.5;
+              score += std::pow(std::log(ratio), 2);
             }
           }
-          score += std::pow(std::log(rmax / rmin), 2);
-          if (score < best) {
-            best = score;
-            best_slots = slots;
-            best_blobs.clear();
-            for (int j = 0; j < k; ++j) best_blobs.push_back(cand[idx[j]]);
+          ok = ok && lmax <= options.link_ratio_max * lmin;
+          // Consecutive links bend by at most max_bend_deg (knee flexion).
+          for (int j = 0; j + 2 < k && ok; ++j) {
+            if (slots[j + 1] - slots[j] != 1 || slots[j + 2] - slots[j + 1] != 1) {
+              continue;
+            }
+            const Vec2 a = (p[j + 1] - p[j]).normalized();
+            const Vec2 b = (p[j + 2] - p[j + 1]).normalized();
+            ok = a.dot(b) >= std::cos(options.max_bend_deg * M_PI / 180.0);
           }
-        }
+          const double chain = k == n ? own_chain : ref_chain;
+          ok = ok && moved_max >= options.confirm_motion * chain &&
+               moved_min >= 0.02 * chain;
+          // A leg is rigid: over the frames its blobs were all seen, each
+          // link kept its length (blobs of foliage or noise that flicker
+          // between neighbours do not).
+          if (ok) {
+            std::vector<const Blob*> members(k);
+            for (int j = 0; j < k; ++j) members[j] = &leg.blobs[cand[order[j]]];
+            // Without another leg to compare with, or with joints missing,
+            // ask for longer proof: which joints a partial chain's blobs
+            // are is told by a link keeping its length (waist to ankle
+            // does not, as the knee flexes), and backfill recovers the
+            // frames waited.
+            ok = RigidChain(members,
+                            ref && k == n ? options.confirm_frames
+                                          : 2 * options.confirm_frames,
+                            0.6 * options.link_tolerance);
+          }
+          if (ok && ref) {
+            ok = own_chain <= 2 * ref_chain;
+            for (int j = 0; j < k && ok; ++j) {
+              if (std::isnan(ref_y[slots[j]])) continue;
+              // The waists share the pelvis; a lower joint of the leg in
+              // swing rises above the other leg's (a running ankle by up
+              // to half the chain).
+              const double dy = (p[j].y() - ref_y[slots[j]]) / ref_chain;
+              ok = std::abs(dy) <=
+                   kRefHeightTolerance *
+                       (1 + 2.0 * slots[j] / std::max(1, n - 1));
+              score += dy * dy * 4;
+            }
+          }
+          if (ok) {
+            if (k >= 3) {
+              const double mean = own_chain / (slots[k - 1] - slots[0]);
+              for (int j = 0; j + 1 < k; ++j) {
+                const double per_link =
+                    (p[j + 1] - p[j]).norm() / (slots[j + 1] - slots[j]);
+                score += std::pow(std::log(per_link / mean), 2);
+              }
+            }
+            score += std::pow(std::log(rmax / rmin), 2);
+            if (score < best) {
+              best = score;
+              best_slots = slots;
+              best_blobs.clear();
+              for (int j = 0; j < k; ++j) best_blobs.push_back(cand[order[j]]);
+            }
+          }
+        } while (k > 2 && std::next_permutation(order.begin() + 1, order.end()));
         int j = k - 1;
         while (j >= 0 && idx[j] == m - k + j) --j;
         if (j < 0) break;

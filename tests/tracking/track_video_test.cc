@@ -75,9 +75,14 @@ class TrackVideoTest : public ::testing::Test {
     SetQuiet(false);
   }
 
+  // The whole-marker path: partly covered markers are refused, as they
+  // were before DetectOptions::fit_partial (their scores are
+  // coverage_test.cc's; PartlyCoveredMarkersTakeNoClutter below runs the
+  // default).
   static TrackVideoOptions Options() {
     TrackVideoOptions o;
     o.progress = false;
+    o.detect.fit_partial = false;
     return o;
   }
 
@@ -100,8 +105,8 @@ class TrackVideoTest : public ::testing::Test {
     EXPECT_EQ(s.far_rows, 0) << name;
     // Hidden markers (synth: >= 5 % of the disc covered by a nearer body
     // part as drawn) are predicted or lost, never detected (partly covered
-    // ones are measured only with DetectOptions::fit_partial, off by
-    // default: see coverage_test.cc).
+    // ones are measured only with DetectOptions::fit_partial, off here:
+    // see coverage_test.cc).
     EXPECT_EQ(s.hidden_detected, 0) << name;
     EXPECT_EQ(s.gone_detected, 0) << name;
     EXPECT_EQ(r.report.legs_found.size(), 2u) << name;
@@ -139,6 +144,25 @@ TEST_F(TrackVideoTest, FullFrameSearchGivesTheSameQuality) {
   TrackVideoOptions o = Options();
   o.search_windows = false;
   Check("720p-clutter", o);
+}
+
+// With partly covered markers measured (the default), the clutter clips'
+// distractors are still never taken and no row is off by 2 px.
+TEST_F(TrackVideoTest, PartlyCoveredMarkersTakeNoClutter) {
+  TrackVideoOptions o;
+  o.progress = false;
+  for (const std::string name : {"720p-clutter", "1080p-clutter"}) {
+    const Clip& clip = clips_.at(name);
+    const TrackVideoResult r = TrackVideo(clip.dir + "/clip.mp4", o);
+    const testing::TrackScore s = testing::ScoreTracks(clip.truth, r.tracks);
+    std::printf("[ %s, partial ] %s\n", name.c_str(), s.ToString().c_str());
+    EXPECT_GE(s.recall(), kMinRecall) << name;
+    EXPECT_EQ(s.identity_switches, 0) << name;
+    EXPECT_EQ(s.far_rows, 0) << name;
+    EXPECT_LE(s.max_error_px, kMaxDetectedErrorPx) << name;
+    EXPECT_EQ(s.gone_detected, 0) << name;
+    EXPECT_GT(s.partial_detected[1] + s.partial_detected[2], 0) << name;
+  }
 }
 
 TEST_F(TrackVideoTest, ReportCountsDetectionsAndGaps) {

@@ -77,17 +77,26 @@ struct DetectOptions {
   bool reject_border = true;
   // Partly covered markers (issue 11): a blob that fails the whole-marker
   // gates above (roundness, symmetry, outline) or touches the image border
-  // is measured by a robust circle fit to the visible part of its outline
-  // (see circle_fit.h), its radius tied to the marker's recent size when
-  // the search window gives it, and reported with Detection::partial set
-  // and the fit's sd. false = such blobs are rejected (as before; the
-  // default until the fit meets issue 11's targets on H.264 clips: on the
-  // 720p test clip the far leg's partly covered knee and ankle were off by
-  // 0.6-1.6 px at 15-42 % covered, sd 0.15-0.2).
-  bool fit_partial = false;
+  // is measured by a model of its disc fitted to its weights (started from
+  // a robust circle fit to the visible outline; see disc_fit.h and
+  // circle_fit.h), its radius tied to the marker's recent size when the
+  // search window gives it, and reported with Detection::partial set and
+  // the fit's sd. On the H.264 clips of partial_h264_test.cc: RMSE 0.49 px
+  // at 10-25 % covered, 0.83 px at 25-50 %. false = such blobs are
+  // rejected (whole markers are measured identically either way).
+  bool fit_partial = true;
   // Partial blobs whose outline's inliers span less than this arc are
   // rejected: too little of the circle to fix its centre, degrees.
   double min_visible_arc_deg = 90.0;
+  // Partial blobs whose disc fit says more than this fraction of the disc
+  // is hidden are rejected (fraction 0..1).
+  // (On clean frames the estimate is within 0.05; H.264 clips make it
+  // low by up to a third.)
+  double max_partial_cover = 0.6;
+  // ... and those whose centre sd exceeds this fraction of the radius: too
+  // little of the disc to place it (fits at 75-90 % covered on H.264 clips
+  // had sd 0.2-0.4 radii and were 1-9 px off).
+  double max_partial_sd_fraction = 0.15;
   // Whole blobs whose outline deficit exceeds this also get the circle fit
   // as an alternative (Detection::fit), for the tracker to use when it
   // judges them partly covered; pixels.

@@ -103,8 +103,15 @@ struct TrackerOptions {
 
   // --- acquisition of a leg from a chain of blobs ---
   double link_ratio_max = 2.0;       // longest / shortest link of a chain
-  double max_link_angle_deg = 70.0;  // a link's angle from image vertical
-  double max_bend_deg = 100.0;       // between consecutive links (knee)
+  // The chain's first link's angle from image vertical (the thigh hangs
+  // from the waist); the links below it may point anywhere (a running
+  // shank swings back to horizontal and above).
+  double max_link_angle_deg = 70.0;
+  // Between consecutive links, degrees (knee flexion). 150 would admit
+  // running swing's 110-130 deg, but lets scene clutter of a real video
+  // (tests/data/video/sports2d_demo.mp4) form a leg; running legs are
+  // acquired in the frames they bend less.
+  double max_bend_deg = 100.0;
   double min_link_radii = 4.0;       // shortest link, in marker radii
   double radius_ratio_max = 1.3;     // largest / smallest marker of a chain
   // Frames in which the chain's blobs were all seen with constant link

@@ -1,0 +1,184 @@
+#include "coplanar/detect/disc_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace coplanar {
+namespace {
+
+constexpr double kInvSqrt2 = 0.70710678118654752;
+constexpr double kInvSqrt2Pi = 0.39894228040143268;
+
+// Coverage of a pixel at distance d from the centre by a disc of edge
+// radius R blurred by s, and its derivatives by d, R and s.
+struct Coverage {
+  double c = 0, dd = 0, dr = 0, ds = 0;
+};
+
+Coverage PixelCoverage(double d, double radius, double blur) {
+  Coverage p;
+  const double z = (radius - d) / blur;
+  p.c = 0.5 * std::erfc(-z * kInvSqrt2);
+  const double g = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+  p.dd = -g / blur;
+  p.dr = g / blur;
+  p.ds = -g * z / blur;
+  return p;
+}
+
+// The detector's weight of a coverage: (c - floor) / (1 - floor) in 0..1;
+// *slope its derivative (0 where clamped).
+double WeightOf(double coverage, double floor, double* slope) {
+  const double w = (coverage - floor) / (1 - floor);
+  *slope = w > 0 && w < 1 ? 1 / (1 - floor) : 0.0;
+  return std::clamp(w, 0.0, 1.0);
+}
+
+// Whether the weights come in identical runs of 2 along x (dx = 1) or y
+// (dy = 1) at even image coordinates: chroma decoded at half resolution
+// (4:2:0 / 4:2:2) and upsampled by repetition.
+bool Subsampled(const std::vector<float>& weight, int width, int height,
+                int ox, int oy, int dx, int dy) {
+  int same = 0, differ = 0;
+  for (int y = 0; y + dy < height; ++y) {
+    if (dy && ((y + oy) & 1)) continue;
+    for (int x = 0; x + dx < width; ++x) {
+      if (dx && ((x + ox) & 1)) continue;
+      const float a = weight[size_t(y) * width + x];
+      const float b = weight[size_t(y + dy) * width + x + dx];
+      if (a <= 0 && b <= 0) continue;
+      (a == b ? same : differ) += 1;
+    }
+  }
+  return same >= 8 && differ * 20 <= same;
+}
+
+}  // namespace
+
+double DiscWeightArea(double radius, double blur_px, double floor) {
+  // The full disc inside R - 4 s, plus the radial integral of the edge's
+  // weight profile, 2 pi d w(d) dd, over R -+ 4 s.
+  const double inner = std::max(0.0, radius - 4 * blur_px);
+  const double end = radius + 4 * blur_px;
+  const int steps = 32;
+  const double h = (end - inner) / steps;
+  double sum = 0, slope;
+  for (int i = 0; i < steps; ++i) {
+    const double d = inner + (i + 0.5) * h;
+    sum += d * WeightOf(PixelCoverage(d, radius, blur_px).c, floor, &slope);
+  }
+  return M_PI * inner * inner + 2 * M_PI * sum * h;
+}
+
+DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
+                int origin_x, int origin_y, double floor, const Eigen::Vector2d& init_centre,
+                double init_radius, double prior_area_radius,
+                const DiscFitOptions& options) {
+  DiscFit fit;
+  if (!(init_radius > 0) || width < 3 || height < 3) return fit;
+  Eigen::Vector4d x(init_centre.x(), init_centre.y(), init_radius,
+                    options.blur_px);
+  const bool prior = prior_area_radius > 0;
+  const double prior_sd = options.radius_prior_fraction * prior_area_radius;
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  double noise2 = 0;
+  double observed = 0;
+  for (float w : weight) observed += w;
+  const int bx = Subsampled(weight, width, height, origin_x, origin_y, 1, 0) ? 2 : 1;
+  const int by = Subsampled(weight, width, height, origin_x, origin_y, 0, 1) ? 2 : 1;
+  auto area_radius = [&](double r, double s) {
+    return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
+  };
+  for (int iter = 0; iter < options.iterations; ++iter) {
+    Eigen::Matrix4d jtj = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d jte = Eigen::Vector4d::Zero();
+    double ss = 0, wsum = 0;
+    const int y_start = by == 2 && (origin_y & 1) ? -1 : 0;
+    const int x_start = bx == 2 && (origin_x & 1) ? -1 : 0;
+    for (int py = y_start; py < height; py += by) {
+      for (int px = x_start; px < width; px += bx) {
+        // One residual per chroma block: its weight is that of the block's
+        // mean coverage. A pixel's prediction falls as its distance d
+        // grows; dd/dcx = -(x - cx) / d.
+        double c = 0, dcx = 0, dcy = 0, dr = 0, ds = 0;
+        int pixels = 0;
+        for (int qy = std::max(0, py); qy < std::min(height, py + by); ++qy) {
+          for (int qx = std::max(0, px); qx < std::min(width, px + bx); ++qx) {
+            const double dx = qx - x[0], dy = qy - x[1];
+            const double d = std::max(1e-9, std::hypot(dx, dy));
+            const Coverage p = PixelCoverage(d, x[2], x[3]);
+            c += p.c;
+            dcx -= p.dd * dx / d;
+            dcy -= p.dd * dy / d;
+            dr += p.dr;
+            ds += p.ds;
+            ++pixels;
+          }
+        }
+        double slope;
+        const double k = 1.0 / pixels;
+        const double predicted = WeightOf(c * k, floor, &slope);
+        const double r =
+            weight[size_t(std::max(0, py)) * width + std::max(0, px)] -
+            predicted;
+        // Residual r = observed - predicted: dr/dparam = -dpred/dparam.
+        const Eigen::Vector4d jac = -k * slope * Eigen::Vector4d(dcx, dcy, dr, ds);
+        double w;
+        if (r >= 0) {
+          w = r <= options.colour_huber ? 1.0 : options.colour_huber / r;
+        } else {
+          // Tukey's biweight: a pixel the occluder covers (r ~ -1) weighs 0.
+          const double u = r / options.occlusion_scale;
+          w = std::abs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+        }
+        jtj += w * jac * jac.transpose();
+        jte += w * jac * r;
+        ss += w * r * r;
+        wsum += w;
+      }
+    }
+    noise2 = std::max(1e-4, wsum > 0 ? ss / wsum : 0.0);
+    normal = jtj;
+    if (prior) {
+      // Prior residual (sqrt(A(R, s) / pi) - rho) / sd, in pixel-residual
+      // units (times the weights' noise sd); numeric derivatives.
+      const double a = area_radius(x[2], x[3]);
+      const double hr = 1e-3, hs = 1e-3;
+      const double da_dr = (area_radius(x[2] + hr, x[3]) - a) / hr;
+      const double da_ds = (area_radius(x[2], x[3] + hs) - a) / hs;
+      const double scale =
+          options.radius_prior_weight * noise2 / (prior_sd * prior_sd);
+      const Eigen::Vector4d jp(0, 0, da_dr, da_ds);
+      jtj += scale * jp * jp.transpose();
+      jte += scale * jp * (a - prior_area_radius);
+      normal = jtj;
+    }
+    // Levenberg damping keeps the blur and radius steps sane.
+    Eigen::Matrix4d damped = jtj;
+    for (int k = 0; k < 4; ++k) damped(k, k) *= 1.0 + 1e-3;
+    damped(3, 3) += 1e-6;
+    const Eigen::Vector4d step = damped.ldlt().solve(-jte);
+    if (!step.allFinite()) return fit;
+    Eigen::Vector4d next = x + step.cwiseMax(-1.0).cwiseMin(1.0);
+    next[3] = std::clamp(next[3], options.min_blur_px, options.max_blur_px);
+    next[2] = std::max(0.5, next[2]);
+    const bool converged = (next - x).head<3>().norm() < 1e-3;
+    x = next;
+    if (converged) break;
+  }
+  const Eigen::Matrix4d cov =
+      options.correlated_pixels * noise2 * normal.inverse();
+  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
+  fit.ok = true;
+  fit.centre = x.head<2>();
+  fit.radius = x[2];
+  fit.blur_px = x[3];
+  fit.area_radius = area_radius(x[2], x[3]);
+  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
+  const double model = M_PI * fit.area_radius * fit.area_radius;
+  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
+  return fit;
+}
+
+}  // namespace coplanar
