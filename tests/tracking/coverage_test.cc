@@ -1,8 +1,8 @@
 // Issue 11's "Must show" on synth clips: every marker the camera sees
 // reaches the solver -- partly covered markers (an arm swinging over the
 // waist, the legs crossing), markers cut by the image border, walking at
-// 0/20/45 deg and running at 20/40 deg -- with default options (partial
-// markers measured by their disc fit). Each clip is rendered and tracked
+// 0/20/45 deg and running at 20/40 deg -- with partial markers measured
+// by their disc fit (DetectOptions::fit_partial). Each clip is rendered and tracked
 // once; its targets are separate tests so that each can be enabled when
 // met. Each clip prints its scores. Targets still missed are DISABLED,
 // with the measured number beside them (run them with
@@ -30,14 +30,7 @@ constexpr double kMaxErrorPx = 2.0;
 constexpr double kMinRunningLegRecall = 0.98;
 
 SynthOptions Walk(double direction, std::uint64_t seed) {
-  SynthOptions o;
-  o.width = 1280;
-  o.height = 720;
-  o.frames = 60;
-  o.walk_direction_deg = direction;
-  o.arm_swing_deg = 30;
-  o.seed = seed;
-  return o;
+  return testing::CoverageWalk(direction, seed);
 }
 
 SynthOptions Running(double direction, std::uint64_t seed) {
@@ -86,6 +79,8 @@ const Outcome& Tracked(const std::string& name) {
   slot->truth = GenerateTruth(o);
   TrackVideoOptions options;
   options.progress = false;
+  // Off by default until the solver weighs partial rows by their sd.
+  options.detect.fit_partial = true;
   slot->result = TrackVideo(dir.str() + "/clip.mp4", options);
   slot->score = testing::ScoreTracks(slot->truth, slot->result.tracks);
   SetQuiet(false);

@@ -14,6 +14,7 @@
 #include "coplanar/synth/synth.h"
 #include "coplanar/video/video_reader.h"
 #include "test_util.h"
+#include "tracking_test_util.h"
 
 namespace coplanar {
 namespace {
@@ -103,24 +104,13 @@ void ScoreClip(const std::string& name, const SynthOptions& o, BinScore* s) {
   }
 }
 
-SynthOptions Clip(double direction, std::uint64_t seed) {
-  SynthOptions o;
-  o.width = 1280;
-  o.height = 720;
-  o.frames = 60;
-  o.walk_direction_deg = direction;
-  o.arm_swing_deg = 30;
-  o.seed = seed;
-  return o;
-}
-
 const BinScore& Scores() {
   static const BinScore scores = [] {
     BinScore s;
-    ScoreClip("walk0", Clip(0, 41), &s);
-    ScoreClip("walk20", Clip(20, 42), &s);
-    ScoreClip("walk45", Clip(45, 43), &s);
-    SynthOptions border = Clip(0, 44);
+    ScoreClip("walk0", testing::CoverageWalk(0, 41), &s);
+    ScoreClip("walk20", testing::CoverageWalk(20, 42), &s);
+    ScoreClip("walk45", testing::CoverageWalk(45, 43), &s);
+    SynthOptions border = testing::CoverageWalk(0, 44);
     border.arm_swing_deg = 0;
     border.lateral_offset_m = 1.85;
     ScoreClip("border", border, &s);

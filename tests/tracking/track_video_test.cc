@@ -75,10 +75,9 @@ class TrackVideoTest : public ::testing::Test {
     SetQuiet(false);
   }
 
-  // The whole-marker path: partly covered markers are refused, as they
-  // were before DetectOptions::fit_partial (their scores are
-  // coverage_test.cc's; PartlyCoveredMarkersTakeNoClutter below runs the
-  // default).
+  // The whole-marker path: partly covered markers are refused (the
+  // default; their scores are coverage_test.cc's and
+  // PartlyCoveredMarkersTakeNoClutter's below).
   static TrackVideoOptions Options() {
     TrackVideoOptions o;
     o.progress = false;
@@ -146,11 +145,13 @@ TEST_F(TrackVideoTest, FullFrameSearchGivesTheSameQuality) {
   Check("720p-clutter", o);
 }
 
-// With partly covered markers measured (the default), the clutter clips'
-// distractors are still never taken and no row is off by 2 px.
+// With partly covered markers measured (DetectOptions::fit_partial), the
+// clutter clips' distractors are still never taken and no row is off by
+// 2 px.
 TEST_F(TrackVideoTest, PartlyCoveredMarkersTakeNoClutter) {
   TrackVideoOptions o;
   o.progress = false;
+  o.detect.fit_partial = true;
   for (const std::string name : {"720p-clutter", "1080p-clutter"}) {
     const Clip& clip = clips_.at(name);
     const TrackVideoResult r = TrackVideo(clip.dir + "/clip.mp4", o);

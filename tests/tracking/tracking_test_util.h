@@ -65,6 +65,19 @@ inline void AddNoise(cv::Mat* img, double sigma, std::uint64_t seed) {
   wide.convertTo(*img, CV_8UC3);
 }
 
+// The walking clips of the coverage tests (issue 11): 60 frames of 720p,
+// arms swinging 30 deg (the near arm passes over the near waist marker).
+inline SynthOptions CoverageWalk(double direction_deg, std::uint64_t seed) {
+  SynthOptions o;
+  o.width = 1280;
+  o.height = 720;
+  o.frames = 60;
+  o.walk_direction_deg = direction_deg;
+  o.arm_swing_deg = 30;
+  o.seed = seed;
+  return o;
+}
+
 // 2D scores of estimated tracks against synth truth.
 struct TrackScore {
   int visible = 0;          // marker-frames visible in the truth

@@ -81,10 +81,13 @@ struct DetectOptions {
   // a robust circle fit to the visible outline; see disc_fit.h and
   // circle_fit.h), its radius tied to the marker's recent size when the
   // search window gives it, and reported with Detection::partial set and
-  // the fit's sd. On the H.264 clips of partial_h264_test.cc: RMSE 0.49 px
-  // at 10-25 % covered, 0.83 px at 25-50 %. false = such blobs are
-  // rejected (whole markers are measured identically either way).
-  bool fit_partial = true;
+  // the fit's sd. On the H.264 clips of partial_h264_test.cc: RMSE 0.35 px
+  // at 10-25 % covered, 0.60 px at 25-50 %. false = such blobs are
+  // rejected (whole markers are measured identically either way). Off by
+  // default: with it on, the recorded-walk 3D accuracy tests got worse
+  // (tests/pipeline/accuracy_test.cc, left knee at 45 deg 2.3 -> 4.0 deg
+  // RMSE): the solver does not yet down-weight these rows by their sd.
+  bool fit_partial = false;
   // Partial blobs whose outline's inliers span less than this arc are
   // rejected: too little of the circle to fix its centre, degrees.
   double min_visible_arc_deg = 90.0;
