@@ -1,6 +1,8 @@
 #include "coplanar/core/output_dir.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -85,6 +87,31 @@ void AddToManifest(const std::string& dir, const std::string& name) {
 
 void OutputDir::FailNextSwapForTesting() { g_fail_next_swap = true; }
 
+namespace {
+
+// Holds SIGINT and SIGTERM while the output's folders are made and
+// registered for cleanup: one arriving in between found nothing to undo,
+// ended the run at once and left the new parents behind. It is delivered
+// when released, and the run then unwinds as from any other point.
+class InterruptsHeld {
+ public:
+  InterruptsHeld() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, &previous_);
+  }
+  ~InterruptsHeld() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  InterruptsHeld(const InterruptsHeld&) = delete;
+  InterruptsHeld& operator=(const InterruptsHeld&) = delete;
+
+ private:
+  sigset_t previous_;
+};
+
+}  // namespace
+
 OutputDir::OutputDir(const std::string& dir,
                      const std::vector<std::string>& inputs) {
   if (dir.empty()) throw InputError("an output folder is required (--out)");
@@ -129,6 +156,7 @@ OutputDir::OutputDir(const std::string& dir,
                              "empty folder (or one an earlier run wrote)");
   }
 
+  const InterruptsHeld held;  // until everything made is registered
   // Parents first (the staging folder and the lock live beside `dir`).
   for (fs::path p = parent_; !p.empty() && !fs::exists(p, ec);
        p = p.parent_path()) {
