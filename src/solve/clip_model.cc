@@ -98,7 +98,7 @@ bool InitialLeg(const Trajectories3D& t,
     const Eigen::Vector3d& normal = windows[w].normal;
     const double f_plane[3] = {normal.x() / normal.z(), normal.y() / normal.z(),
                                windows[w].d / normal.z()};
-    double f[kFrameSize] = {f_plane[0], f_plane[1], f_plane[2], 0, 0, 0, 0};
+    double f[kFrameSize] = {f_plane[0], f_plane[1], f_plane[2]};
     const clip::PlaneFrameT<double> p(f);
     const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
     for (int k = 0; k < 3; ++k) v[k][i] = f_plane[k];
@@ -125,6 +125,8 @@ bool InitialLeg(const Trajectories3D& t,
     }
   }
   if (thigh.empty() || shank.empty()) return false;
+  std::fill(v[7].begin(), v[7].end(), 0.0);
+  std::fill(v[8].begin(), v[8].end(), 0.0);
   leg->clip = {Median(thigh), Median(shank), 0.0, 0.0, 0.0};
   // A hip without a detected waist: from the knee along the thigh.
   for (int i = 0; i < n; ++i) {
@@ -133,7 +135,7 @@ bool InitialLeg(const Trajectories3D& t,
     if (std::isfinite(v[3][i]) || !K.allFinite() || !std::isfinite(v[0][i])) {
       continue;
     }
-    double f[kFrameSize] = {v[0][i], v[1][i], v[2][i], 0, 0, 0, 0};
+    double f[kFrameSize] = {v[0][i], v[1][i], v[2][i]};
     const clip::PlaneFrameT<double> p(f);
     const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
     if (!std::isfinite(v[5][i])) continue;
@@ -186,6 +188,7 @@ void ClipModelOptions::Check() const {
   positive("offset_sd", offset_sd);
   positive("pelvis_sd", pelvis_sd);
   positive("leg_length_sd", leg_length_sd);
+  positive("link_length_sd", link_length_sd);
   positive("max_point_sd_thigh", max_point_sd_thigh);
   if (max_iterations < 1) Bad("max_iterations", max_iterations, "must be >= 1");
 }
@@ -266,6 +269,13 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
                                         options.hip_acceleration_sd * thigh)),
           nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
     }
+    for (int r = leg->first; r <= leg->last; ++r) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::LengthDeviation, 2,
+                                          kFrameSize>(
+              new clip::LengthDeviation(options.link_length_sd * thigh)),
+          nullptr, leg->frame(r));
+    }
     for (int r = leg->first; r < leg->last; ++r) {
       const double step = times[r + 1] - times[r];
       problem.AddResidualBlock(
@@ -279,6 +289,7 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
         new ceres::AutoDiffCostFunction<clip::OffsetPrior, kJoints, kClipSize>(
             new clip::OffsetPrior(options.offset_sd * thigh)),
         nullptr, leg->clip.data());
+
   }
   // The pelvis and the legs' equal thighs (the first two legs).
   if (legs.size() >= 2) {

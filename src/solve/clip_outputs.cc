@@ -158,8 +158,18 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
         out.source[r] = Detected(*leg->markers[j], r) ? PointSource::kMeasured
                                                       : PointSource::kModel;
         if (!summary->covariance_ok) continue;
-        out.sd[r] = std::sqrt(point_cov.block<3, 3>(3 * j, 3 * j).trace());
-        if (!(out.sd[r] <= options.max_point_sd_thigh * thigh)) {
+        const Eigen::Matrix3d c = point_cov.block<3, 3>(3 * j, 3 * j);
+        out.sd[r] = std::sqrt(c.trace());
+        // Missing when the point is unknown across its ray (what the
+        // image would have fixed): the depth along the ray is mostly the
+        // leg's own, shared by its frames, and the similarity of the leg's
+        // shape does not depend on it.
+        const Eigen::Vector3d u = out.camera[r].normalized();
+        const Eigen::Matrix3d across =
+            Eigen::Matrix3d::Identity() - u * u.transpose();
+        const double sd_across =
+            std::sqrt(std::max(0.0, (across * c * across).trace()));
+        if (!(sd_across <= options.max_point_sd_thigh * thigh)) {
           out.camera[r] = Eigen::Vector3d::Constant(NAN);
           out.source[r] = PointSource::kMissing;
           ++summary->points_missing;

@@ -19,7 +19,10 @@
 
 namespace coplanar::clip {
 
-constexpr int kFrameSize = 7;  // nx, ny, c, a, b, theta_thigh, theta_shank
+// nx, ny, c, a, b, theta_thigh, theta_shank, and the frame's deviation of
+// the thigh's and shank's marker-to-marker lengths from the clip's (skin
+// motion).
+constexpr int kFrameSize = 9;
 constexpr int kClipSize = 5;   // L_thigh, L_shank, offset_waist/knee/ankle
 constexpr int kJoints = 3;     // waist, knee, ankle
 
@@ -72,7 +75,7 @@ void Markers(const T* f, const T* clip, T* markers) {
   Hip(p, f, joint);
   for (int j = 0; j < kJoints; ++j) {
     if (j > 0) {
-      const T& length = clip[j - 1];
+      const T length = clip[j - 1] + f[6 + j];
       const T ca = cos(f[4 + j]), sa = sin(f[4 + j]);
       for (int i = 0; i < 3; ++i) {
         joint[i] += length * (ca * p.e1[i] + sa * p.e2[i]);
@@ -167,6 +170,19 @@ struct PlaneStep {
   }
   double turn_sd_rad;  // radians per frame interval
   double shift_sd;     // output units per frame interval
+};
+
+// The frame's link-length deviations (markers on the skin move over the
+// bone: soft-tissue artefact), prior 0.
+struct LengthDeviation {
+  explicit LengthDeviation(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* f, T* residual) const {
+    residual[0] = f[7] / sd;
+    residual[1] = f[8] / sd;
+    return true;
+  }
+  double sd;  // output units
 };
 
 // The markers' offsets from the plane, prior 0.

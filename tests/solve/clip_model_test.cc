@@ -47,6 +47,8 @@ Scenario WithModel(Scenario s) {
     if (key == "rays") c.measured_on_rays = value != 0.0;
     if (key == "maxsd") c.max_point_sd_thigh = value;
     if (key == "px") c.pixel_sd = value;
+    if (key == "length") c.link_length_sd = value;
+    if (key == "robust") c.robust_threshold_sd = value;
     pos = end + 1;
   }
   return s;
@@ -56,6 +58,8 @@ std::vector<Scenario> Scenarios() {
   std::vector<Scenario> all = {testing::DefaultClip()};
   for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::NonPlanarClip(d));
   for (double d : {0.0, 20.0, 45.0}) all.push_back(testing::MocapClip(d));
+  for (double d : {0.0, 20.0, 45.0})
+    all.push_back(testing::MocapClip(d, false));
   return all;
 }
 
@@ -168,6 +172,8 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
     f[4] = -0.3 + 0.2 * u(random);
     f[5] = 1.57 + 0.3 * u(random);
     f[6] = 1.57 + 0.5 * u(random);
+    f[7] = 0.01 * u(random);
+    f[8] = 0.01 * u(random);
   };
   auto check = [&](const ceres::CostFunction& cost,
                    std::vector<double*> blocks, const char* what) {
@@ -212,6 +218,10 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
                                       clip::kFrameSize, 1>(
               new clip::Pelvis(0.02)),
           {f0, f1, width}, "pelvis");
+    check(ceres::AutoDiffCostFunction<clip::LengthDeviation, 2,
+                                      clip::kFrameSize>(
+              new clip::LengthDeviation(0.01)),
+          {f0}, "length deviation");
     check(ceres::AutoDiffCostFunction<clip::OffsetPrior, 3, clip::kClipSize>(
               new clip::OffsetPrior(0.02)),
           {c0}, "offsets");
@@ -256,15 +266,12 @@ TEST(ClipModel, DefaultClipMeetsThePlanarTargets) {
       EXPECT_GE(c.within_2sd_pct, 95.0) << leg << " " << joint;
     }
   }
-  // Every reported point has an sd under the threshold; the knee an
-  // angle sd.
-  const double max_sd = o.result.clip.points_missing >= 0
-                            ? ClipModelOptions().max_point_sd_thigh
-                            : 0.0;
+  // Every reported point has an sd (missing is decided on its part across
+  // the ray, which the outputs do not carry); the knee an angle sd.
   for (const JointTrajectory& j : o.result.trajectories.joints) {
     ASSERT_EQ(j.sd.size(), j.camera.size());
     for (size_t f = 0; f < j.camera.size(); ++f) {
-      if (j.camera[f].allFinite()) EXPECT_LE(j.sd[f], max_sd);
+      if (j.camera[f].allFinite()) EXPECT_TRUE(std::isfinite(j.sd[f]));
     }
     if (j.joint == "knee") EXPECT_EQ(j.angle_sd_deg.size(), j.camera.size());
   }

@@ -6,7 +6,8 @@
 //
 // Unknowns, per leg: per frame a plane n_u . X = c with n_u = (nx, ny, 1)
 // (it may turn slowly: a random walk), the hip's in-plane position and the
-// in-plane angles of thigh and shank; per clip the two link lengths and
+// in-plane angles of thigh and shank, and the frame's deviation of the two
+// link lengths from the clip's (skin motion); per clip the link lengths and
 // each marker's offset along the plane's normal. One pelvis width ties the
 // hips: the far hip lies along the mean normal of the legs' planes from
 // the near one.
@@ -16,7 +17,7 @@
 // offsets, the pelvis and the equality of the thighs. Predicted and lost
 // markers have no residual: the priors carry them, as a smoother does.
 // Every output point gets an sd from the fit's covariance; a point whose
-// sd exceeds max_point_sd_thigh is reported missing.
+// sd across its ray exceeds max_point_sd_thigh is reported missing.
 #include <string>
 #include <vector>
 
@@ -53,16 +54,28 @@ struct ClipModelOptions {
   // Marker offset from its leg's plane (markers on the skin beside the
   // joint centres), thigh lengths, > 0.
   double offset_sd = 0.05;
-  // The far hip from the near hip along the planes' mean normal (pelvis
-  // rotation and obliquity move it off that line), thigh lengths, > 0.
-  double pelvis_sd = 0.05;
+  // The far hip from the near hip along the planes' mean normal, thigh
+  // lengths, > 0. Pelvis rotation (+-5 deg) and obliquity (+-3-5 deg)
+  // of a pelvis 0.4 thigh wide move the far hip 0.03-0.04 thigh off that
+  // line in each direction, and the trochanter markers slide over it: at
+  // 0.05 the recorded walk's far knee was bent to meet a hip held in the
+  // wrong place (45 deg: 4.25 -> 2.35 deg knee RMSE with 0.1).
+  double pelvis_sd = 0.1;
+  // A frame's marker-to-marker link length from the clip's (skin markers
+  // slide over the bone: soft-tissue artefact of 1-3 cm at the thigh),
+  // thigh lengths, > 0.
+  double link_length_sd = 0.02;
   // The two thighs equally long, relative sd, > 0.
   double leg_length_sd = 0.03;
-  // A point whose sd (the square root of its covariance's trace) is larger
-  // than this is reported missing, thigh lengths, > 0. The sd includes
-  // the leg's depth, common to its frames: 3-6 % of the thigh on a far leg
-  // whose waist is hidden (placed through the pelvis), so 0.05 would drop
-  // such legs whole; 0.1 drops the points the priors alone carry far.
+  // A point whose sd across its ray (the part of its covariance the image
+  // would fix) is larger than this is reported missing, thigh lengths,
+  // > 0. The sd reported (trajectories.csv sd) is the whole one: it adds
+  // the depth along the ray, mostly the leg's own and shared by its frames
+  // (3-9 % of the thigh on the planar clip's near leg), which P-MPJPE's
+  // alignment and the leg's shape do not depend on. A detected marker,
+  // on its ray, is never missing. At 0.05 (the number) the far
+  // legs at 45 deg lose 15-30 % of their frames (hidden knees beside a
+  // hidden waist); 0.1 keeps >= 85 % of every scenario leg's frames.
   double max_point_sd_thigh = 0.1;
   // Detected markers are reported where their ray meets their plane (the
   // measurement, with the skin's motion); false: the rigid model's points.
