@@ -2,6 +2,7 @@
 #include "coplanar/core/tracks.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <stdexcept>
@@ -142,6 +143,20 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
     m->sd_px[i] = row.sd_px;
   }
   return tracks;
+}
+
+void RoundAsWritten(Tracks2D* tracks) {
+  auto round = [](double& value) {
+    if (std::isfinite(value)) value = std::strtod(CsvNumber(value).c_str(), nullptr);
+  };
+  for (double& t : tracks->time_s) round(t);
+  for (MarkerTrack& m : tracks->markers) {
+    for (Eigen::Vector2d& p : m.pixel) {
+      round(p.x());
+      round(p.y());
+    }
+    for (double& sd : m.sd_px) round(sd);
+  }
 }
 
 void WriteTracksCsv(const std::string& path, const Tracks2D& tracks) {

@@ -312,6 +312,7 @@ TrackReport TrackPass(const RunOptions& options,
   if (!IsQuiet()) Info("pass 1: decode, detect, track " + options.video_path);
   TrackVideoResult tracked = TrackVideo(options.video_path, track_options);
   result->tracks = std::move(tracked.tracks);
+  RoundAsWritten(&result->tracks);  // run and solve on tracks2d.csv agree
   const Tracks2D& tracks = result->tracks;
   summary.timings.push_back(
       {"decode", tracked.seconds_decode, tracks.num_frames()});

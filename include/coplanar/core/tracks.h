@@ -60,5 +60,9 @@ struct Tracks2D {
 // naming the file and line.
 Tracks2D ReadTracksCsv(const std::string& path, double fps = 0.0);
 void WriteTracksCsv(const std::string& path, const Tracks2D& tracks);
+// Rounds times, pixels and sds to what WriteTracksCsv writes, so that
+// solving these tracks and solving the file read back give the same
+// result (`coplanar run` solves what it writes to tracks2d.csv).
+void RoundAsWritten(Tracks2D* tracks);
 
 }  // namespace coplanar
