@@ -181,7 +181,8 @@ void ClipModelOptions::Check() const {
   };
   positive("pixel_sd", pixel_sd);
   positive("robust_threshold_sd", robust_threshold_sd);
-  positive("angle_acceleration_sd", angle_acceleration_sd);
+  positive("thigh_angle_acceleration_sd", thigh_angle_acceleration_sd);
+  positive("shank_angle_acceleration_sd", shank_angle_acceleration_sd);
   positive("hip_acceleration_sd", hip_acceleration_sd);
   positive("plane_turn_rate_sd_deg", plane_turn_rate_sd_deg);
   positive("plane_shift_rate_sd", plane_shift_rate_sd);
@@ -249,7 +250,8 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<clip::Reprojection, 2, kFrameSize,
                                             kClipSize>(new clip::Reprojection(
-                &camera, j, m.pixel[r], options.pixel_sd)),
+                &camera, j, m.pixel[r],
+                clip::RowSd(m, r, options.pixel_sd))),
             new ceres::HuberLoss(options.robust_threshold_sd), leg->frame(r),
             leg->clip.data());
       }
@@ -260,7 +262,8 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
                                           kFrameSize, kFrameSize, kFrameSize>(
-              new clip::AngleAcceleration(d, options.angle_acceleration_sd)),
+              new clip::AngleAcceleration(d, options.thigh_angle_acceleration_sd,
+                                          options.shank_angle_acceleration_sd)),
           nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<clip::HipAcceleration, 3, kFrameSize,

@@ -130,7 +130,8 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
         squared_px += error * error;
         ++observations;
         on_ray[j] = options.measured_on_rays &&
-                    error <= options.robust_threshold_sd * options.pixel_sd;
+                    error <= options.robust_threshold_sd *
+                                 RowSd(m, r, options.pixel_sd);
         normalised[j] = camera.NormalisedFromPixel(m.pixel[r]);
       }
       const RowFunction points = [&](const LocalVector& p) {

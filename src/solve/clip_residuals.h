@@ -127,16 +127,17 @@ struct SecondDifference {
 
 // The thigh's and shank's angular accelerations, in their sd.
 struct AngleAcceleration {
-  AngleAcceleration(SecondDifference d, double sd) : d(d), sd(sd) {}
+  AngleAcceleration(SecondDifference d, double thigh_sd, double shank_sd)
+      : d(d), sd{thigh_sd, shank_sd} {}
   template <typename T>
   bool operator()(const T* f0, const T* f1, const T* f2, T* residual) const {
     for (int k = 0; k < 2; ++k) {
-      residual[k] = d(f0[5 + k], f1[5 + k], f2[5 + k]) / sd;
+      residual[k] = d(f0[5 + k], f1[5 + k], f2[5 + k]) / sd[k];
     }
     return true;
   }
   SecondDifference d;
-  double sd;  // rad/s^2
+  double sd[2];  // thigh, shank: rad/s^2
 };
 
 // The hip's acceleration in 3D, in its sd.

@@ -4,6 +4,7 @@
 #include <ceres/ceres.h>
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,18 @@ namespace coplanar::clip {
 
 inline bool Detected(const MarkerTrack& m, int row) {
   return m.status[row] == MarkerStatus::kDetected && m.pixel[row].allFinite();
+}
+
+// A detected row's reprojection sd, pixels: the detector's own sd for the
+// row (tracks2d.csv sd_px: a partly covered marker's circle fit is less
+// sure than a whole marker's centroid) added in quadrature to `pixel_sd`,
+// what the detector's sd does not hold (the marker's centre against the
+// model's point: blur, shading, the marker's radius off the skin).
+inline double RowSd(const MarkerTrack& m, int row, double pixel_sd) {
+  const double detector = m.Sd(row);
+  return std::isfinite(detector) && detector > 0.0
+             ? std::hypot(pixel_sd, detector)
+             : pixel_sd;
 }
 
 // One leg of the model.

@@ -40,7 +40,8 @@ Scenario WithModel(Scenario s) {
     const double value = std::atof(item.substr(eq + 1).c_str());
     if (key == "turn") c.plane_turn_rate_sd_deg = value;
     if (key == "shift") c.plane_shift_rate_sd = value;
-    if (key == "angle") c.angle_acceleration_sd = value;
+    if (key == "thigh") c.thigh_angle_acceleration_sd = value;
+    if (key == "shank") c.shank_angle_acceleration_sd = value;
     if (key == "hip") c.hip_acceleration_sd = value;
     if (key == "offset") c.offset_sd = value;
     if (key == "pelvis") c.pelvis_sd = value;
@@ -203,7 +204,7 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
     check(ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
                                       clip::kFrameSize, clip::kFrameSize,
                                       clip::kFrameSize>(
-              new clip::AngleAcceleration(d, 150.0)),
+              new clip::AngleAcceleration(d, 40.0, 150.0)),
           {f0, f1, f2}, "angle acceleration");
     check(ceres::AutoDiffCostFunction<clip::HipAcceleration, 3,
                                       clip::kFrameSize, clip::kFrameSize,
@@ -344,6 +345,54 @@ TEST(ClipModel, DriftingPredictionsAreNotMeasurements) {
       EXPECT_LE(error, 2.0 * e->sd[f]) << joint << " frame " << f;
     }
   }
+}
+
+}  // namespace
+}  // namespace coplanar
+
+namespace coplanar {
+namespace {
+
+// A row's detector sd (tracks2d.csv sd_px) weighs its reprojection: the
+// near knee's pixels moved 1.2 px up for 20 frames (a partly covered
+// marker's fit pulled by its occluder) move the model's knee less when
+// those rows say they are 5 px uncertain than when they carry no sd.
+TEST(ClipModel, RowSdWeighsTheReprojection) {
+  Scenario s = testing::DefaultClip();
+  s.solve.clip.enabled = true;
+  s.solve.clip.measured_on_rays = false;  // the model's points
+  const int first = 40, last = 59;
+  const SynthTruth truth = GenerateTruth(s.synth);
+  // The model's knee over those frames, truth units.
+  auto knee = [&](double shift_px, double row_sd) {
+    ScenarioOutcome o;
+    o.truth = truth;
+    o.tracks = testing::NoisyTracks(o.truth, s.noise_px, s.noise_seed);
+    MarkerTrack* m = o.tracks.Find("right", "knee");
+    for (int f = first; f <= last; ++f) {
+      m->pixel[f].y() -= shift_px;
+      m->SetSd(f, row_sd);
+    }
+    o.result = SolveTracks(o.tracks, o.truth.camera, s.solve);
+    const double unit = TruthScale(o);
+    std::vector<Eigen::Vector3d> points;
+    const JointTrajectory* e = o.result.trajectories.Find("right", "knee");
+    for (int f = first; f <= last; ++f) points.push_back(e->camera[f] / unit);
+    return points;
+  };
+  // How far the shift moves the knee, mm (mean over the frames).
+  auto moved_mm = [&](double row_sd) {
+    const auto a = knee(0.0, row_sd), b = knee(1.2, row_sd);
+    double sum = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]).norm();
+    return 1000.0 * sum / a.size();
+  };
+  const double unweighted = moved_mm(NAN);
+  const double weighted = moved_mm(5.0);
+  EXPECT_GT(unweighted, 1.0);
+  std::printf("knee moved %.2f mm unweighted, %.2f mm weighted\n", unweighted, weighted);
+  EXPECT_LT(weighted, 0.5 * unweighted)
+      << "weighted " << weighted << " mm, unweighted " << unweighted << " mm";
 }
 
 }  // namespace

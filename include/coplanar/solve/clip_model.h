@@ -33,15 +33,25 @@ struct ClipModelOptions {
   // false: the windows' reconstruction is the output (the paper's method
   // with its refinements, solver.cc).
   bool enabled = false;
-  // Detector position sd of a marker, pixels, per coordinate (a row's own
-  // sd, when the tracks give one, replaces it), > 0.
+  // Reprojection sd of a detected marker, pixels, per coordinate, > 0: what
+  // the detector's own sd does not hold (the marker's centre against the
+  // model's point). A row's detector sd (tracks2d.csv sd_px) is added in
+  // quadrature, so a partly covered marker, fitted from part of its
+  // outline, counts less than a whole one.
   double pixel_sd = 0.5;
   // Huber loss threshold, pixel sds: beyond it a residual counts linearly
   // (one wrong detection cannot drag a leg), > 0.
   double robust_threshold_sd = 3.0;
-  // Acceleration sd of the thigh's and shank's in-plane angles, rad/s^2
-  // (walking peaks near 100, running 300), > 0.
-  double angle_acceleration_sd = 150.0;
+  // Acceleration sd of the thigh's in-plane angle, rad/s^2, > 0. The thigh
+  // swings smoothly with the hip: 8-24 rad/s^2 RMS, at most 30-64, in the
+  // recorded and parametric walks; running 29 RMS, at most 38. Where the
+  // knee is hidden this carries the thigh's direction across the gap, and
+  // with it the knee (the lengths alone cannot place a knee near full
+  // extension: there 1 % of length is 10-15 deg of flexion).
+  double thigh_angle_acceleration_sd = 40.0;
+  // Acceleration sd of the shank's in-plane angle, rad/s^2, > 0 (walking
+  // 30-50 RMS, at most 60-130; running 113 RMS, at most 180).
+  double shank_angle_acceleration_sd = 150.0;
   // Acceleration sd of the hip, thigh lengths/s^2 (the pelvis of a walker
   // accelerates at 2-5 m/s^2: 5-11 thighs/s^2), > 0.
   double hip_acceleration_sd = 10.0;
