@@ -45,15 +45,17 @@ int RunAnimate(int argc, char** argv) {
               "trajectories.csv and markers.yml) from a chosen viewpoint: the "
               "same frame count and rate as the input.");
   p.AddPositional("DIR", &dir, "result folder of coplanar run/solve");
-  p.AddOption("out", &out, "output video (default DIR/animation.mp4)");
-  p.AddOption("view-azimuth", &options.azimuth_deg,
+  p.AddOption("out", "FILE", &out, "output video (default DIR/animation.mp4)");
+  p.AddOption("view-azimuth", "DEGREES", &options.azimuth_deg,
               "view turned about the vertical from the real camera's, degrees");
-  p.AddOption("view-elevation", &options.elevation_deg,
+  p.AddOption("view-elevation", "DEGREES", &options.elevation_deg,
               "view tilted down, degrees");
-  p.AddOption("width", &options.width, "video width, pixels (even)");
-  p.AddOption("height", &options.height, "video height, pixels (even)");
-  p.AddOption("trail", &options.trail_frames, "ankle trail length, frames");
-  p.AddOption("crf", &video.crf, "x264 quality (0 = lossless .. 51)");
+  p.AddOption("width", "PIXELS", &options.width, "video width, pixels (even)");
+  p.AddOption("height", "PIXELS", &options.height,
+              "video height, pixels (even)");
+  p.AddOption("trail", "FRAMES", &options.trail_frames,
+              "ankle trail length, frames");
+  p.AddOption("crf", "CRF", &video.crf, "x264 quality (0 = lossless .. 51)");
   if (!p.Parse(argc, argv)) return kExitOk;
   options.Check();
   video.Check();

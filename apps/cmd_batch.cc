@@ -18,7 +18,6 @@ constexpr int kExitSomeClipsFailed = 3;
 int RunBatchCommand(int argc, char** argv) {
   BatchOptions o;
   std::string shard = "0/1";
-  bool quiet = false;
   // Flags after `--` go to every `coplanar run`; `-j N` is `--jobs N`.
   std::vector<std::string> own = {argv[0]};
   bool passthrough = false;
@@ -57,19 +56,20 @@ int RunBatchCommand(int argc, char** argv) {
       "video files, or manifest CSVs with a `video` column and optional "
       "`camera`, `thigh_length` (metres) and `name` columns (paths relative "
       "to the manifest)");
-  parser.AddOption("out", &o.out_dir, "output folder (created if absent)");
-  parser.AddOption("camera", &o.camera_path,
+  parser.AddOption("out", "DIR", &o.out_dir,
+                   "output folder (created if absent)");
+  parser.AddOption("camera", "FILE", &o.camera_path,
                    "camera file for clips without their own");
-  parser.AddOption("jobs", &o.jobs, "clips run at once on this machine (-j N)");
-  parser.AddOption("shard", &shard,
+  parser.AddOption("jobs", "N", &o.jobs,
+                   "clips run at once on this machine (-j N)");
+  parser.AddOption("shard", "I/N", &shard,
                    "I/N: run only clip k with k % N == I (0 <= I < N)");
   parser.AddFlag("force", &o.force, "rerun clips already done");
-  parser.AddFlag("quiet", &quiet, "no line per clip on stderr");
   if (!parser.Parse(static_cast<int>(own_argv.size()), own_argv.data())) {
     return kExitOk;
   }
   ParseShard(shard, &o.shard_index, &o.shard_count);
-  o.progress = !quiet;
+  o.progress = !parser.quiet();  // -q: no line per clip on stderr
 
   const BatchResult r = RunBatch(o);
   const int done = static_cast<int>(r.rows.size()) - r.failed - r.pending;

@@ -21,13 +21,13 @@ int RunCalibrate(int argc, char** argv) {
               "--camera`, DIR/calibration.txt and DIR/coverage.png. Move the "
               "board over the whole image and tilt it by 20-45 deg.");
   p.AddPositional("INPUT", &input, "video file or folder of images");
-  p.AddOption("board", &board,
+  p.AddOption("board", "COLSxROWS", &board,
               "inner corners COLSxROWS (a board of 10x7 squares is 9x6)");
-  p.AddOption("square", &o.square_m, "side of one square, metres");
-  p.AddOption("out", &out, "output folder (created if absent)");
-  p.AddOption("max-views", &o.max_views, "views calibrated from at most");
-  p.AddOption("min-views", &o.min_views, "fewer usable views is an error");
-  p.AddOption("max-frames", &o.max_frames,
+  p.AddOption("square", "METRES", &o.square_m, "side of one square, metres");
+  p.AddOption("out", "DIR", &out, "output folder (created if absent)");
+  p.AddOption("max-views", "N", &o.max_views, "views calibrated from at most");
+  p.AddOption("min-views", "N", &o.min_views, "fewer usable views is an error");
+  p.AddOption("max-frames", "N", &o.max_frames,
               "video: frames examined at most (spread over the clip)");
   p.AddFlag("k3", &o.estimate_k3, "also estimate k3 (wide-angle lenses)");
   if (!p.Parse(argc, argv)) return kExitOk;

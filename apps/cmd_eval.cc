@@ -46,17 +46,20 @@ int RunEval(int argc, char** argv) {
   bool measured_only = false, table_only = false, json_only = false;
   ArgParser parser(
       "eval",
-      "Compares 3D trajectories with the truth (docs/reference.md \"How quality is "
+      "Compares 3D trajectories with the truth (docs/reference.md \"How "
+      "quality is "
       "measured\"): per leg, P-MPJPE after one similarity alignment over the "
       "clip (% of the true thigh length and mm), knee-flexion RMSE (no "
       "alignment) and coverage (frames with every joint reconstructed, "
       "measured vs model). Prints JSON, then a short table.");
-  parser.AddOption("truth", &truth_path,
+  parser.AddOption("truth", "FILE", &truth_path,
                    "truth.csv (frame,time_s,leg,joint,x,y,z,visible; metres)");
-  parser.AddOption("estimate", &estimate_path,
+  parser.AddOption("estimate", "FILE", &estimate_path,
                    "trajectories.csv written by coplanar run/solve");
-  parser.AddOption("json", &json_path, "also write the JSON to this file");
-  parser.AddOption("legs", &legs, "comma-separated legs (default: all)");
+  parser.AddOption("json", "FILE", &json_path,
+                   "also write the JSON to this file");
+  parser.AddOption("legs", "LIST", &legs,
+                   "comma-separated legs (default: all)");
   parser.AddFlag("measured-only", &measured_only,
                  "compare only frames the estimate marks measured");
   parser.AddFlag("table", &table_only, "print only the table");

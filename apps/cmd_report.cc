@@ -21,10 +21,10 @@ int RunReport(int argc, char** argv) {
               "error, overlay stills and warnings. Uses the folder's files "
               "only; nothing is fetched from the network.");
   p.AddPositional("DIR", &dir, "result folder (has summary.json)");
-  p.AddOption("out", &out, "output file (default DIR/report.html)");
-  p.AddOption("stills", &options.thumbnails,
+  p.AddOption("out", "FILE", &out, "output file (default DIR/report.html)");
+  p.AddOption("stills", "N", &options.thumbnails,
               "overlay stills taken from DIR/overlay.mp4, count");
-  p.AddOption("still-width", &options.thumbnail_width,
+  p.AddOption("still-width", "PIXELS", &options.thumbnail_width,
               "width of the stills, pixels");
   if (!p.Parse(argc, argv)) return kExitOk;
   RequireResultFolder(dir);

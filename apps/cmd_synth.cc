@@ -34,102 +34,115 @@ int RunSynth(int argc, char** argv) {
   SynthOptions o;
   std::string out, distortion, markers_file, motion_file;
   double k1 = 0;
-  bool quiet = false, keep_size = false, waist_at_hip_centre = false;
+  bool keep_size = false, waist_at_hip_centre = false;
   unsigned long long seed = o.seed;
   ArgParser p("synth",
               "Render a synthetic clip of a walker with leg markers, seen by "
               "one pinhole camera, and write clip.mp4, camera.yml, "
               "markers.yml, truth.csv (metres, camera frame) and truth2d.csv "
               "(distorted pixels) into --out.");
-  p.AddOption("out", &out, "output folder (required)");
-  p.AddOption("width", &o.width, "image width, pixels (even)");
-  p.AddOption("height", &o.height, "image height, pixels (even)");
-  p.AddOption("focal", &o.focal_px, "focal length, pixels; 0 = 0.78 x width");
-  p.AddOption("principal-x", &o.principal_x_px,
+  p.AddOption("out", "DIR", &out, "output folder (required)");
+  p.AddOption("width", "PIXELS", &o.width, "image width, pixels (even)");
+  p.AddOption("height", "PIXELS", &o.height, "image height, pixels (even)");
+  p.AddOption("focal", "PIXELS", &o.focal_px,
+              "focal length, pixels; 0 = 0.78 x width");
+  p.AddOption("principal-x", "PIXELS", &o.principal_x_px,
               "principal point x, pixels; < 0 = centre");
-  p.AddOption("principal-y", &o.principal_y_px,
+  p.AddOption("principal-y", "PIXELS", &o.principal_y_px,
               "principal point y, pixels; < 0 = centre");
-  p.AddOption("k1", &k1, "radial distortion k1 (shortcut for --distortion)");
-  p.AddOption("distortion", &distortion, "OpenCV distortion k1,k2,p1,p2,k3");
-  p.AddOption("camera-height", &o.camera_height_m,
+  p.AddOption("k1", "K1", &k1,
+              "radial distortion k1 (shortcut for --distortion)");
+  p.AddOption("distortion", "K1,K2,P1,P2,K3", &distortion,
+              "OpenCV distortion k1,k2,p1,p2,k3");
+  p.AddOption("camera-height", "METRES", &o.camera_height_m,
               "camera above the floor, metres");
-  p.AddOption("camera-pitch", &o.camera_pitch_deg, "camera tilt down, degrees");
-  p.AddOption("direction", &o.walk_direction_deg,
+  p.AddOption("camera-pitch", "DEGREES", &o.camera_pitch_deg,
+              "camera tilt down, degrees");
+  p.AddOption("direction", "DEGREES", &o.walk_direction_deg,
               "walking direction vs the image plane, degrees (0 = side view "
               "left to right, + = away from the camera, 180 = right to left)");
-  p.AddOption("distance", &o.distance_m, "walker's depth at mid-clip, metres");
-  p.AddOption("lateral-offset", &o.lateral_offset_m,
+  p.AddOption("distance", "METRES", &o.distance_m,
+              "walker's depth at mid-clip, metres");
+  p.AddOption("lateral-offset", "METRES", &o.lateral_offset_m,
               "walker's x at mid-clip, metres");
-  p.AddOption("thigh-length", &o.thigh_length_m,
+  p.AddOption("thigh-length", "METRES", &o.thigh_length_m,
               "hip to knee, metres (also the scale of --motion)");
-  p.AddOption("shank-length", &o.shank_length_m, "knee to ankle, metres");
-  p.AddOption("hip-width", &o.hip_width_m, "between hip joint centres, metres");
-  p.AddOption("cadence", &o.gait.cadence_steps_per_min, "steps per minute");
-  p.AddOption("speed", &o.gait.speed_m_s, "walking speed, m/s");
-  p.AddOption("stride", &o.gait.stride_m,
+  p.AddOption("shank-length", "METRES", &o.shank_length_m,
+              "knee to ankle, metres");
+  p.AddOption("hip-width", "METRES", &o.hip_width_m,
+              "between hip joint centres, metres");
+  p.AddOption("cadence", "STEPS/MIN", &o.gait.cadence_steps_per_min,
+              "steps per minute");
+  p.AddOption("speed", "M/S", &o.gait.speed_m_s, "walking speed, m/s");
+  p.AddOption("stride", "METRES", &o.gait.stride_m,
               "stride length, metres; > 0 overrides --speed");
-  p.AddOption("hip-range", &o.gait.hip_flexion_range_deg,
+  p.AddOption("hip-range", "DEGREES", &o.gait.hip_flexion_range_deg,
               "hip flexion range, degrees");
-  p.AddOption("knee-peak", &o.gait.knee_flexion_peak_deg,
+  p.AddOption("knee-peak", "DEGREES", &o.gait.knee_flexion_peak_deg,
               "peak knee flexion in swing, degrees");
-  p.AddOption("pelvis-rotation", &o.gait.pelvis_rotation_deg,
+  p.AddOption("pelvis-rotation", "DEGREES", &o.gait.pelvis_rotation_deg,
               "pelvis rotation amplitude, degrees");
-  p.AddOption("pelvis-obliquity", &o.gait.pelvis_obliquity_deg,
+  p.AddOption("pelvis-obliquity", "DEGREES", &o.gait.pelvis_obliquity_deg,
               "pelvis obliquity amplitude, degrees");
-  p.AddOption("hip-adduction", &o.gait.hip_adduction_deg,
+  p.AddOption("hip-adduction", "DEGREES", &o.gait.hip_adduction_deg,
               "hip ab/adduction amplitude, degrees");
   p.AddFlag("running", &o.gait.running,
             "run instead of walk (give --cadence ~170, --speed ~3.5, "
             "--knee-peak 100-130, --hip-range ~55)");
-  p.AddOption("arm-swing", &o.arm_swing_deg,
+  p.AddOption("arm-swing", "DEGREES", &o.arm_swing_deg,
               "arms swinging against the legs, amplitude in degrees (0 = no "
               "arms); the near arm passes over the near waist marker");
-  p.AddOption("phase", &o.gait.phase,
+  p.AddOption("phase", "CYCLES", &o.gait.phase,
               "right leg's gait phase at frame 0, cycles");
-  p.AddOption("motion", &motion_file,
+  p.AddOption("motion", "FILE", &motion_file,
               "recorded motion (.trc or .c3d) instead of the parametric gait");
-  p.AddOption("motion-start", &o.mocap.start_s,
+  p.AddOption("motion-start", "SECONDS", &o.mocap.start_s,
               "skip this much of the recording, seconds (the clip is then "
               "the longest stretch after it with every joint present)");
-  p.AddOption("right-waist", &o.mocap.right_waist,
+  p.AddOption("right-waist", "NAME", &o.mocap.right_waist,
               "marker name for the right waist (default: the lateral hip, "
               "from the pelvis and medial knee markers)");
-  p.AddOption("right-knee", &o.mocap.right_knee,
+  p.AddOption("right-knee", "NAME", &o.mocap.right_knee,
               "marker name for the right knee (default: R.Knee/RKNE ...)");
-  p.AddOption("right-ankle", &o.mocap.right_ankle,
+  p.AddOption("right-ankle", "NAME", &o.mocap.right_ankle,
               "marker name for the right ankle (default: R.Ankle/RANK ...)");
-  p.AddOption("left-waist", &o.mocap.left_waist,
+  p.AddOption("left-waist", "NAME", &o.mocap.left_waist,
               "marker name for the left waist");
-  p.AddOption("left-knee", &o.mocap.left_knee, "marker name for the left knee");
-  p.AddOption("left-ankle", &o.mocap.left_ankle,
+  p.AddOption("left-knee", "NAME", &o.mocap.left_knee,
+              "marker name for the left knee");
+  p.AddOption("left-ankle", "NAME", &o.mocap.left_ankle,
               "marker name for the left ankle");
   p.AddFlag("waist-at-hip-centre", &waist_at_hip_centre,
             "put the automatic waist at the hip joint centre (medial) "
             "instead of the lateral hip where the protocol's marker sits");
   p.AddFlag("keep-size", &keep_size,
             "keep the recorded motion's size (do not scale to --thigh-length)");
-  p.AddOption("frames", &o.frames, "number of frames");
-  p.AddOption("duration", &o.duration_s, "seconds; > 0 overrides --frames");
-  p.AddOption("fps", &o.fps, "frames per second");
-  p.AddOption("markers", &markers_file,
+  p.AddOption("frames", "N", &o.frames, "number of frames");
+  p.AddOption("duration", "SECONDS", &o.duration_s,
+              "seconds; > 0 overrides --frames");
+  p.AddOption("fps", "HZ", &o.fps, "frames per second");
+  p.AddOption("markers", "FILE", &markers_file,
               "marker-set YAML (colours); default: right green, left magenta");
-  p.AddOption("marker-radius", &o.marker_radius_m, "marker radius, metres");
-  p.AddOption("seed", &seed, "random seed (same seed, same clip)");
-  p.AddOption("noise", &o.noise_sigma, "sensor noise sigma, grey levels");
-  p.AddOption("blur", &o.blur_sigma_px, "lens blur sigma, pixels");
-  p.AddOption("brightness", &o.brightness, "light level (1 = nominal)");
-  p.AddOption("light-gradient", &o.light_gradient,
+  p.AddOption("marker-radius", "METRES", &o.marker_radius_m,
+              "marker radius, metres");
+  p.AddOption("seed", "N", &seed, "random seed (same seed, same clip)");
+  p.AddOption("noise", "GREY", &o.noise_sigma,
+              "sensor noise sigma, grey levels");
+  p.AddOption("blur", "PIXELS", &o.blur_sigma_px, "lens blur sigma, pixels");
+  p.AddOption("brightness", "FACTOR", &o.brightness,
+              "light level (1 = nominal)");
+  p.AddOption("light-gradient", "FRACTION", &o.light_gradient,
               "light fall-off across the image, 0..0.9");
-  p.AddOption("flicker", &o.flicker, "per-frame light variation, fraction");
-  p.AddOption("texture", &o.texture, "background texture contrast, 0 = flat");
+  p.AddOption("flicker", "FRACTION", &o.flicker,
+              "per-frame light variation, fraction");
+  p.AddOption("texture", "CONTRAST", &o.texture,
+              "background texture contrast, 0 = flat");
   p.AddOption(
-      "clutter", &o.clutter,
+      "clutter", "LIST", &o.clutter,
       "marker-coloured distractors: poster,shirt,floor,sticker | all | none");
-  p.AddOption("crf", &o.crf, "H.264 CRF of clip.mp4 (0 = lossless)");
-  p.AddOption("preset", &o.preset, "x264 preset");
-  p.AddFlag("quiet", &quiet, "no progress output");
+  p.AddOption("crf", "CRF", &o.crf, "H.264 CRF of clip.mp4 (0 = lossless)");
+  p.AddOption("preset", "NAME", &o.preset, "x264 preset");
   if (!p.Parse(argc, argv)) return kExitOk;
-  SetQuiet(quiet);
   if (out.empty())
     throw InputError("--out DIR is required (see coplanar synth --help)");
   if (p.Given("distortion")) o.distortion = ParseDistortion(distortion);

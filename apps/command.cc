@@ -1,6 +1,5 @@
 #include "command.h"
 
-#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -11,6 +10,7 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/progress.h"
 
 namespace coplanar::cli {
 
@@ -19,6 +19,8 @@ std::vector<Command>& Registry() {
   static std::vector<Command> commands;
   return commands;
 }
+
+std::string DefaultPlaceholder(const char* kind) { return kind; }
 }  // namespace
 
 bool RegisterCommand(const std::string& name, const std::string& summary,
@@ -32,33 +34,97 @@ const std::vector<Command>& Commands() { return Registry(); }
 ArgParser::ArgParser(std::string command, std::string description)
     : command_(std::move(command)), description_(std::move(description)) {}
 
+ArgParser::Option ArgParser::Make(const std::string& name, Kind kind,
+                                  void* value, const std::string& help,
+                                  const std::string& placeholder,
+                                  const std::string& default_text) {
+  Option o;
+  o.name = name;
+  o.kind = kind;
+  o.value = value;
+  o.help = help;
+  o.placeholder = placeholder;
+  o.default_text = default_text;
+  return o;
+}
+
 void ArgParser::AddPositional(const std::string& name, std::string* value,
                               const std::string& help, bool required) {
-  Option o{name, Kind::kString, value, help, *value, required};
+  Option o = Make(name, Kind::kString, value, help, name, *value);
+  o.required = required;
   positionals_.push_back(o);
 }
 
 void ArgParser::AddFlag(const std::string& name, bool* value,
                         const std::string& help) {
-  options_.push_back({name, Kind::kFlag, value, help, "", false});
+  options_.push_back(Make(name, Kind::kFlag, value, help, "", ""));
+}
+
+void ArgParser::AddBool(const std::string& name, bool* value,
+                        const std::string& help) {
+  options_.push_back(
+      Make(name, Kind::kBool, value, help, "", *value ? "on" : "off"));
 }
 
 void ArgParser::AddOption(const std::string& name, std::string* value,
                           const std::string& help) {
-  options_.push_back({name, Kind::kString, value, help, *value, false});
+  AddOption(name, DefaultPlaceholder("TEXT"), value, help);
 }
-
 void ArgParser::AddOption(const std::string& name, int* value,
                           const std::string& help) {
-  AddNumber({name, Kind::kInt, value, help, std::to_string(*value), false});
+  AddOption(name, DefaultPlaceholder("N"), value, help);
 }
-
 void ArgParser::AddOption(const std::string& name, double* value,
                           const std::string& help) {
-  AddNumber({name, Kind::kDouble, value, help, CsvNumber(*value, 6), false});
+  AddOption(name, DefaultPlaceholder("NUMBER"), value, help);
+}
+void ArgParser::AddOption(const std::string& name, unsigned long long* value,
+                          const std::string& help) {
+  AddOption(name, DefaultPlaceholder("N"), value, help);
 }
 
-void ArgParser::AddNumber(Option option) {
+void ArgParser::AddOption(const std::string& name,
+                          const std::string& placeholder, std::string* value,
+                          const std::string& help) {
+  AddValued(Make(name, Kind::kString, value, help, placeholder, *value));
+}
+void ArgParser::AddOption(const std::string& name,
+                          const std::string& placeholder, int* value,
+                          const std::string& help) {
+  Option o =
+      Make(name, Kind::kInt, value, help, placeholder, std::to_string(*value));
+  o.default_number = *value;
+  AddValued(std::move(o));
+}
+void ArgParser::AddOption(const std::string& name,
+                          const std::string& placeholder, double* value,
+                          const std::string& help) {
+  Option o =
+      Make(name, Kind::kDouble, value, help, placeholder, CsvNumber(*value, 6));
+  o.default_number = *value;
+  AddValued(std::move(o));
+}
+void ArgParser::AddOption(const std::string& name,
+                          const std::string& placeholder,
+                          unsigned long long* value, const std::string& help) {
+  AddValued(Make(name, Kind::kUint64, value, help, placeholder,
+                 std::to_string(*value)));
+}
+
+void ArgParser::AddText(const std::string& name, const std::string& placeholder,
+                        const std::string& help,
+                        std::function<std::string()> get,
+                        std::function<void(const std::string&)> set) {
+  Option o = Make(name, Kind::kText, nullptr, help, placeholder, get());
+  o.get = std::move(get);
+  o.set = std::move(set);
+  AddValued(std::move(o));
+}
+
+void ArgParser::AddValued(Option option) {
+  if (FindOption(option.name)) {
+    throw std::logic_error("option --" + option.name + " added twice");
+  }
   for (const auto& [flag, bounds] : FlagBounds()) {
     if (flag == option.name) {
       option.bounded = true;
@@ -68,136 +134,62 @@ void ArgParser::AddNumber(Option option) {
   options_.push_back(std::move(option));
 }
 
-void ArgParser::Bound(const std::string& name, const Bounds& bounds) {
-  Option* option = FindOption(name);
-  if (!option) throw std::logic_error("Bound(): no option --" + name);
-  option->bounded = true;
-  option->bounds = bounds;
+void ArgParser::OnSet(const std::string& name, std::function<void()> then) {
+  Require(name).then = std::move(then);
 }
 
-std::string WithFlagNames(const std::string& message) {
-  static const std::vector<std::pair<std::string, std::string>> flags = {
-      {"SolveOptions.links", "--links"},
-      {"SolveOptions.known_thigh_length_m", "--thigh-length"},
-      {"SolveOptions.max_fill_frames", "--fill-frames"},
-      {"SolveOptions.max_joint_offset", "--max-joint-offset"},
-      {"SolveOptions.max_untied_joint_offset", "--max-untied-joint-offset"},
-      {"SolveOptions.pelvis_axis_weight", "--pelvis-axis-weight"},
-      {"SolveOptions.pelvis_sd_thigh", "--pelvis-sd"},
-      {"SolveOptions.model", "--model"},
-      {"WindowOptions.min_frames", "--window-min"},
-      {"WindowOptions.max_frames", "--window-max"},
-      {"WindowOptions.threshold_px", "--window-threshold"},
-      {"WindowOptions.overlap_frames", "--window-overlap"},
-      {"GeneticOptions.population_size", "--ga-population"},
-      {"GeneticOptions.max_generations", "--ga-generations"},
-      {"GeneticOptions.bits_per_gene", "--ga-bits"},
-      {"GeneticOptions.gene_ranges", "--ga-range"},
-      {"TrackerOptions.max_predicted_frames", "--max-predicted"},
-      {"TrackerOptions.gate_leg_fraction", "--gate"},
-      {"TrackerOptions.link_tolerance", "--link-tolerance"},
-      {"TrackerOptions.returning_cover_score", "--returning-cover-score"},
-      {"DetectOptions.min_circularity", "--min-circularity"},
-      {"DetectOptions.max_asymmetry", "--max-asymmetry"},
-      {"DetectOptions.max_edge_deficit_px", "--max-edge-deficit"},
-      {"TrackVideoOptions.decode_threads", "--threads"},
-  };
-  std::string text = message;
-  for (const auto& [field, flag] : flags) {
-    for (size_t at = text.find(field); at != std::string::npos;
-         at = text.find(field, at + flag.size())) {
-      const size_t end = at + field.size();
-      // Whole names only (min_frames, not min_frames_extra).
-      if (end < text.size() &&
-          (std::isalnum(static_cast<unsigned char>(text[end])) ||
-           text[end] == '_')) {
-        continue;
-      }
-      text.replace(at, field.size(), flag);
+double* ArgParser::OwnedDouble(double initial) {
+  owned_.push_back(std::make_unique<double>(initial));
+  return owned_.back().get();
+}
+
+void ArgParser::Alias(const std::string& old, const std::string& target) {
+  bool negate = false;
+  Option* option = Resolve(target, &negate);
+  if (!option) throw std::logic_error("Alias(): no option --" + target);
+  if (FindOption(old)) throw std::logic_error("Alias(): --" + old + " exists");
+  aliases_.push_back({old, target});
+  option->aliases.push_back(old);
+}
+
+void ArgParser::Remove(const std::string& name) {
+  Require(name);
+  for (size_t i = 0; i < options_.size(); ++i) {
+    if (options_[i].name == name) options_.erase(options_.begin() + i);
+  }
+  for (size_t i = aliases_.size(); i-- > 0;) {
+    bool negate = false;
+    if (!Resolve(aliases_[i].second, &negate)) {
+      aliases_.erase(aliases_.begin() + i);
     }
   }
-  return text;
 }
 
-const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds() {
-  using B = ArgParser::Bounds;
-  constexpr double kDeg = 360, kHuge = 1e6;
-  // Upper limits keep memory and time sane (a GA population of 2e9 asked
-  // for 18.7 GB) and lengths physical; they are wide, not tuned.
-  static const std::vector<std::pair<std::string, B>> bounds = {
-      // solver
-      {"ga-population", {4, 100000}},
-      {"ga-generations", {1, 100000}},
-      {"ga-bits", {1, 30}},
-      {"ga-range", {0, 1000, true}},
-      {"window-min", {2, 100000}},
-      {"window-max", {2, 10000000, false, true}},
-      {"window-threshold", {0, 10000, true}},
-      {"window-overlap", {0, 100000}},
-      {"fill-frames", {0, 100000}},
-      {"pelvis-sd", {0, 100, true}},
-      {"pelvis-axis-weight", {0, 1}},
-      {"max-joint-offset", {0, 10}},
-      {"max-untied-joint-offset", {0, 10}},
-      // camera and lengths (metres, pixels, degrees)
-      {"thigh-length", {0.01, 10, false, true}},
-      {"shank-length", {0.01, 10}},
-      {"hip-width", {0.01, 10}},
-      {"focal-px", {1, kHuge, false, true}},
-      {"focal", {1, kHuge, false, true}},
-      {"hfov", {0.5, 175}},
-      {"principal-x", {-kHuge, kHuge}},
-      {"principal-y", {-kHuge, kHuge}},
-      {"k1", {-100, 100}},
-      {"fps", {0, 10000, true, true}},
-      // tracking
-      {"max-predicted", {0, 100000}},
-      {"gate", {0, 100, true}},
-      {"link-tolerance", {0, 10, true}},
-      {"min-circularity", {0, 1}},
-      {"max-asymmetry", {-1, 100}},
-      {"max-edge-deficit", {-1, 10000}},
-      {"returning-cover-score", {0, 1000}},
-      {"threads", {0, 256}},
-      // rendering
-      {"view-azimuth", {-kDeg, kDeg}},
-      {"view-elevation", {-90, 90}},
-      // synth
-      {"width", {2, 16384}},
-      {"height", {2, 16384}},
-      {"frames", {1, 1000000}},
-      {"duration", {0, 36000}},
-      {"crf", {0, 51}},
-      {"camera-height", {-100, 100}},
-      {"camera-pitch", {-90, 90}},
-      {"direction", {-kDeg, kDeg}},
-      {"distance", {0, 1000, true}},
-      {"lateral-offset", {-1000, 1000}},
-      {"cadence", {0, 400, true}},
-      {"speed", {0, 20}},
-      {"stride", {0, 10}},
-      {"hip-range", {0, 180}},
-      {"knee-peak", {0, 180}},
-      {"pelvis-rotation", {-90, 90}},
-      {"pelvis-obliquity", {-90, 90}},
-      {"hip-adduction", {-90, 90}},
-      {"phase", {-kHuge, kHuge}},
-      {"motion-start", {0, kHuge}},
-      {"marker-radius", {0, 1, true}},
-      {"noise", {0, 255}},
-      {"blur", {0, 100}},
-      {"brightness", {0, 10}},
-      {"light-gradient", {-10, 10}},
-      {"flicker", {0, 1}},
-      {"texture", {0, 100}},
-  };
-  return bounds;
+void ArgParser::NotDumped(const std::string& name) {
+  Require(name).dumped = false;
 }
 
-void ArgParser::AddOption(const std::string& name, unsigned long long* value,
-                          const std::string& help) {
-  options_.push_back(
-      {name, Kind::kUint64, value, help, std::to_string(*value), false});
+void ArgParser::SetField(const std::string& name, const std::string& field) {
+  Require(name).field = field;
+  RecordFlagOfField(field, "--" + name);
+}
+
+void ArgParser::Bound(const std::string& name, const Bounds& bounds) {
+  Option& option = Require(name);
+  option.bounded = true;
+  option.bounds = bounds;
+}
+
+void ArgParser::EnableOptionFiles() {
+  AddOption("options", "FILE", &options_file_,
+            "read options from FILE (`flag: value` lines, as "
+            "--dump-options writes); flags after it override it");
+  AddOption("dump-options", "FILE", &dump_file_,
+            "write every option of this run to FILE (`flag: value` lines; "
+            "--options FILE repeats the run)");
+  NotDumped("options");
+  NotDumped("dump-options");
+  option_files_ = true;
 }
 
 void ArgParser::AddPositionalList(const std::string& name,
@@ -215,13 +207,44 @@ ArgParser::Option* ArgParser::FindOption(const std::string& name) {
   return nullptr;
 }
 
+const ArgParser::Option* ArgParser::FindOption(const std::string& name) const {
+  for (const Option& o : options_) {
+    if (o.name == name) return &o;
+  }
+  return nullptr;
+}
+
+ArgParser::Option& ArgParser::Require(const std::string& name) {
+  Option* option = FindOption(name);
+  if (!option) throw std::logic_error("no option --" + name);
+  return *option;
+}
+
+ArgParser::Option* ArgParser::Resolve(const std::string& name, bool* negate) {
+  *negate = false;
+  for (const auto& [old, target] : aliases_) {
+    if (old == name) return Resolve(target, negate);
+  }
+  if (Option* option = FindOption(name)) return option;
+  if (name.compare(0, 3, "no-") == 0) {
+    Option* option = FindOption(name.substr(3));
+    if (option && option->kind == Kind::kBool) {
+      *negate = true;
+      return option;
+    }
+  }
+  return nullptr;
+}
+
 // The user's text for a message: a 309-digit number is cut short.
 std::string Quoted(const std::string& text) {
   return "'" + (text.size() > 40 ? text.substr(0, 37) + "..." : text) + "'";
 }
 
-void ArgParser::Assign(Option& option, const std::string& text) {
-  const std::string flag = "--" + option.name;
+void ArgParser::Assign(Option& option, const std::string& text,
+                       const std::string& spelled) {
+  // Messages name the flag as the user wrote it (an alias too).
+  const std::string flag = "--" + (spelled.empty() ? option.name : spelled);
   auto fail = [&](const std::string& what) {
     throw InputError(flag + ": " + Quoted(text) + " is not " + what);
   };
@@ -229,28 +252,44 @@ void ArgParser::Assign(Option& option, const std::string& text) {
     if (!option.bounded) return;
     const Bounds& b = option.bounds;
     if (b.zero_ok && v == 0) return;
+    // An option file states every default, also an "unset" one outside
+    // the bounds (--hfov 0): what not giving the flag means.
+    if (reading_file_ && v == option.default_number) return;
     const bool low = b.min_open ? !(v > b.min) : !(v >= b.min);
     if (low || !(v <= b.max)) {
       throw InputError(flag + ": " + Quoted(text) + " is out of range (" +
                        (b.min_open ? "> " + CsvNumber(b.min, 6) + " and <= "
                                    : CsvNumber(b.min, 6) + " .. ") +
-                       CsvNumber(b.max, 6) + (b.zero_ok ? ", or 0" : "") +
-                       ")");
+                       CsvNumber(b.max, 6) + (b.zero_ok ? ", or 0" : "") + ")");
     }
   };
   char* end = nullptr;
   errno = 0;
   switch (option.kind) {
     case Kind::kFlag:
-      *static_cast<bool*>(option.value) = true;
+    case Kind::kBool:
+      // "" from the command line (`--x`); an option file says true/false.
+      if (text != "" && text != "true" && text != "false") {
+        fail("true or false");
+      }
+      *static_cast<bool*>(option.value) = text != "false";
       break;
     case Kind::kString:
       *static_cast<std::string*>(option.value) = text;
       break;
+    case Kind::kText:
+      try {
+        option.set(text);
+      } catch (const InputError& e) {
+        const std::string what = e.what();
+        throw InputError(what.compare(0, flag.size(), flag) == 0
+                             ? what
+                             : flag + ": " + what);
+      }
+      break;
     case Kind::kInt: {
       long v = std::strtol(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || errno || v < INT_MIN ||
-          v > INT_MAX) {
+      if (text.empty() || *end != '\0' || errno || v < INT_MIN || v > INT_MAX) {
         fail("an integer (" + std::to_string(INT_MIN) + " .. " +
              std::to_string(INT_MAX) + ")");
       }
@@ -276,6 +315,7 @@ void ArgParser::Assign(Option& option, const std::string& text) {
     }
   }
   option.given = true;
+  if (option.then) option.then();
 }
 
 bool ArgParser::Parse(int argc, char** argv) {
@@ -286,6 +326,15 @@ bool ArgParser::Parse(int argc, char** argv) {
       std::printf("%s", Usage().c_str());
       return false;
     }
+    if (arg == "-q" || arg == "--quiet") {
+      quiet_ = true;
+      continue;
+    }
+    if (arg == "-v" || arg == "--verbose") {
+      verbose_ = true;
+      continue;
+    }
+    if (arg == "-o" && FindOption("out")) arg = "--out";
     if (arg.size() > 2 && arg.compare(0, 2, "--") == 0) {
       std::string name = arg.substr(2), value;
       bool has_value = false;
@@ -295,21 +344,23 @@ bool ArgParser::Parse(int argc, char** argv) {
         name = name.substr(0, eq);
         has_value = true;
       }
-      Option* option = FindOption(name);
+      bool negate = false;
+      Option* option = Resolve(name, &negate);
       if (!option) {
         throw InputError("unknown option --" + name + " (see coplanar " +
                          command_ + " --help)");
       }
-      if (option->kind == Kind::kFlag) {
+      if (option->kind == Kind::kFlag || option->kind == Kind::kBool) {
         if (has_value) throw InputError("--" + name + " takes no value");
-        Assign(*option, "");
+        Assign(*option, negate ? "false" : "", name);
         continue;
       }
       if (!has_value) {
         if (i + 1 >= argc) throw InputError("--" + name + " needs a value");
         value = argv[++i];
       }
-      Assign(*option, value);
+      Assign(*option, value, name);
+      if (option_files_ && option->name == "options") ReadOptionFile(value);
       continue;
     }
     if (next_positional >= positionals_.size() && list_) {
@@ -332,6 +383,8 @@ bool ArgParser::Parse(int argc, char** argv) {
                        command_ + " --help)");
     }
   }
+  SetQuiet(quiet_);
+  if (option_files_ && !dump_file_.empty()) WriteOptionFile(dump_file_);
   return true;
 }
 
@@ -343,6 +396,12 @@ bool ArgParser::Given(const std::string& name) const {
     if (o.name == name) return o.given;
   }
   return false;
+}
+
+std::vector<std::string> ArgParser::OptionNames() const {
+  std::vector<std::string> names;
+  for (const Option& o : options_) names.push_back(o.name);
+  return names;
 }
 
 std::string ArgParser::Usage() const {
@@ -359,21 +418,33 @@ std::string ArgParser::Usage() const {
   if (list_) s << "  " << list_name_ << "...\n      " << list_help_ << "\n";
   s << "options:\n";
   for (const Option& o : options_) {
-    s << "  --" << o.name;
-    if (o.kind != Kind::kFlag) s << " VALUE";
+    s << "  --" << (o.kind == Kind::kBool ? "[no-]" : "") << o.name;
+    if (o.name == "out") s << ", -o";
+    if (!o.placeholder.empty()) s << " " << o.placeholder;
     s << "\n      " << o.help;
     if (o.kind != Kind::kFlag && !o.default_text.empty()) {
       s << " (default: " << o.default_text << ")";
     }
     if (o.bounded) {
       const Bounds& b = o.bounds;
-      s << " [" << (b.min_open ? "> " + CsvNumber(b.min, 6) + " .. "
-                               : CsvNumber(b.min, 6) + " .. ")
+      s << " ["
+        << (b.min_open ? "> " + CsvNumber(b.min, 6) + " .. "
+                       : CsvNumber(b.min, 6) + " .. ")
         << CsvNumber(b.max, 6) << (b.zero_ok ? ", or 0" : "") << "]";
+    }
+    if (!o.aliases.empty()) {
+      s << "; also";
+      for (size_t i = 0; i < o.aliases.size(); ++i) {
+        s << (i ? ", --" : " --") << o.aliases[i];
+      }
     }
     s << "\n";
   }
-  s << "  --help\n      show this help\n";
+  s << "  -q, --quiet\n      no progress or reports on stderr (errors and "
+       "warnings still)\n";
+  s << "  -v, --verbose\n      also the full reports on stderr (the "
+       "solver's per-window lines)\n";
+  s << "  -h, --help\n      show this help\n";
   return s.str();
 }
 
