@@ -109,8 +109,10 @@ void AddClipModelFlags(ArgParser* parser, ClipModelOptions* o) {
                  "clip model: a marker's position sd when its row has none");
   COPLANAR_FIELD(f, o, robust_threshold_sd, "SD",
                  "clip model: Huber loss threshold, pixel sds");
-  COPLANAR_FIELD(f, o, angle_acceleration_sd, "RAD/S2",
-                 "clip model: sd of the links' angular acceleration");
+  COPLANAR_FIELD(f, o, thigh_angle_acceleration_sd, "RAD/S2",
+                 "clip model: sd of the thigh's angular acceleration");
+  COPLANAR_FIELD(f, o, shank_angle_acceleration_sd, "RAD/S2",
+                 "clip model: sd of the shank's angular acceleration");
   COPLANAR_FIELD(f, o, hip_acceleration_sd, "THIGHS/S2",
                  "clip model: sd of the hip's acceleration");
   COPLANAR_FIELD(f, o, plane_turn_rate_sd_deg, "DEG/S",
