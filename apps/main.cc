@@ -1,4 +1,6 @@
 // coplanar: monocular leg motion capture with the coplanar constraint.
+#include <malloc.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -51,6 +53,12 @@ int main(int argc, char** argv) {
     return coplanar::kExitOk;
   }
   coplanar::InstallInterruptHandlers();
+  // Video frames (2.7 MB at 720p, 6.2 MB at 1080p) are allocated and freed
+  // every frame. Above glibc's mmap threshold each one is a fresh mapping
+  // whose pages fault in and are zeroed again (a quarter of `run`'s CPU):
+  // keep them on the heap and keep the freed heap for the next frame.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   for (const auto& c : coplanar::cli::Commands()) {
     if (c.name != name) continue;
     try {

@@ -87,8 +87,8 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   EXPECT_EQ(h_out, h_in);
   EXPECT_EQ(CountFrames(out / "animation.mp4", &fps_out, &w_out, &h_out), n_in);
   EXPECT_DOUBLE_EQ(fps_out, fps_in);
-  EXPECT_EQ(w_out, 1280);  // AnimationOptions' default
-  EXPECT_EQ(h_out, 720);
+  EXPECT_EQ(w_out, AnimationOptions().width);
+  EXPECT_EQ(h_out, AnimationOptions().height);
 
   // CSV headers of the contract.
   CsvReader(out / "tracks2d.csv",

@@ -76,11 +76,11 @@ TEST(AnimationRenderer, NoPointsGiveABlankFrame) {
   EXPECT_EQ(cv::norm(img, blank, cv::NORM_L1), 0.0);
 }
 
-TEST(AnimationRenderer, DefaultIs720pAndTheLegsFillTheFrame) {
+TEST(AnimationRenderer, DefaultIs540pAndTheLegsFillTheFrame) {
   const Trajectories3D t = testing::MakeWalk(60);
   AnimationOptions options;
-  EXPECT_EQ(options.width, 1280);
-  EXPECT_EQ(options.height, 720);
+  EXPECT_EQ(options.width, 960);
+  EXPECT_EQ(options.height, 540);
   AnimationRenderer renderer(t, MarkerSet::Default(), options);
   // Over the clip the joints span most of the picture's height.
   double lo = 1e9, hi = -1e9;

@@ -25,8 +25,11 @@
 namespace coplanar {
 
 struct AnimationOptions {
-  int width = 1280;             // pixels (even)
-  int height = 720;             // pixels (even)
+  // 960x540: the stick figure reads as well as at 720p, and its encode
+  // costs 0.75 of a 720p one (x264 veryfast: 2.4 s against 3.2 s of CPU
+  // for 300 frames), a second video's cost `run` pays by default.
+  int width = 960;              // pixels (even)
+  int height = 540;             // pixels (even)
   double azimuth_deg = 60.0;    // about the vertical, from the real view
   double elevation_deg = 20.0;  // > 0 looks down, degrees
   int trail_frames = 30;        // ankle trail length, frames (0 = none)
