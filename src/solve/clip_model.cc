@@ -127,7 +127,7 @@ bool InitialLeg(const Trajectories3D& t,
   if (thigh.empty() || shank.empty()) return false;
   std::fill(v[7].begin(), v[7].end(), 0.0);
   std::fill(v[8].begin(), v[8].end(), 0.0);
-  leg->clip = {Median(thigh), Median(shank), 0.0, 0.0, 0.0};
+  leg->clip = {Median(thigh), Median(shank), 0.0, 0.0, 0.0, 0.0, 0.0};
   // A hip without a detected waist: from the knee along the thigh.
   for (int i = 0; i < n; ++i) {
     const int r = leg->first + i;
@@ -187,6 +187,7 @@ void ClipModelOptions::Check() const {
   positive("plane_turn_rate_sd_deg", plane_turn_rate_sd_deg);
   positive("plane_shift_rate_sd", plane_shift_rate_sd);
   positive("offset_sd", offset_sd);
+  positive("knee_marker_offset_sd", knee_marker_offset_sd);
   positive("pelvis_sd", pelvis_sd);
   positive("leg_length_sd", leg_length_sd);
   positive("link_length_sd", link_length_sd);
@@ -292,7 +293,10 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
         new ceres::AutoDiffCostFunction<clip::OffsetPrior, kJoints, kClipSize>(
             new clip::OffsetPrior(options.offset_sd * thigh)),
         nullptr, leg->clip.data());
-
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, kClipSize>(
+            new clip::KneeMarkerPrior(options.knee_marker_offset_sd * thigh)),
+        nullptr, leg->clip.data());
   }
   // The pelvis and the legs' equal thighs (the first two legs).
   if (legs.size() >= 2) {

@@ -23,7 +23,10 @@ namespace coplanar::clip {
 // the thigh's and shank's marker-to-marker lengths from the clip's (skin
 // motion).
 constexpr int kFrameSize = 9;
-constexpr int kClipSize = 5;   // L_thigh, L_shank, offset_waist/knee/ankle
+// L_thigh, L_shank, offset_waist/knee/ankle along the normal, and the knee
+// marker's in-plane offset from the knee's flexion axis (along the thigh,
+// across it), rigid with the thigh.
+constexpr int kClipSize = 7;
 constexpr int kJoints = 3;     // waist, knee, ankle
 
 // The plane's unit normal, its distance from the camera centre, its
@@ -74,15 +77,25 @@ void Markers(const T* f, const T* clip, T* markers) {
   T joint[3];
   Hip(p, f, joint);
   for (int j = 0; j < kJoints; ++j) {
+    T in_plane[3] = {T(0.0), T(0.0), T(0.0)};
     if (j > 0) {
       const T length = clip[j - 1] + f[6 + j];
       const T ca = cos(f[4 + j]), sa = sin(f[4 + j]);
       for (int i = 0; i < 3; ++i) {
         joint[i] += length * (ca * p.e1[i] + sa * p.e2[i]);
       }
+      if (j == 1) {
+        // The knee marker sits on the femur's epicondyle, off the flexion
+        // axis: rigid with the thigh, so its distance to the ankle marker
+        // changes with flexion.
+        for (int i = 0; i < 3; ++i) {
+          in_plane[i] = clip[5] * (ca * p.e1[i] + sa * p.e2[i]) +
+                        clip[6] * (ca * p.e2[i] - sa * p.e1[i]);
+        }
+      }
     }
     for (int i = 0; i < 3; ++i) {
-      markers[3 * j + i] = joint[i] + clip[2 + j] * p.n[i];
+      markers[3 * j + i] = joint[i] + in_plane[i] + clip[2 + j] * p.n[i];
     }
   }
 }
@@ -197,6 +210,18 @@ struct OffsetPrior {
   double sd;  // output units
 };
 
+// The knee marker's in-plane offset from the flexion axis, prior 0.
+struct KneeMarkerPrior {
+  explicit KneeMarkerPrior(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* clip, T* residual) const {
+    residual[0] = clip[5] / sd;
+    residual[1] = clip[6] / sd;
+    return true;
+  }
+  double sd;  // output units
+};
+
 // The pelvis: the second leg's hip lies `width` along the legs' mean unit
 // normal from the first leg's hip.
 struct Pelvis {
@@ -236,8 +261,14 @@ struct ScaleGauge {
       : thigh(thigh), legs(legs), sd(sd) {}
   template <typename T>
   bool operator()(T const* const* clips, T* residual) const {
+    using std::sqrt;
     T sum(0.0);
-    for (int i = 0; i < legs; ++i) sum += clips[i][0];
+    for (int i = 0; i < legs; ++i) {
+      // The waist-to-knee *marker* distance (the knee marker sits off the
+      // flexion axis): the unit the windows and --thigh-length use.
+      const T along = clips[i][0] + clips[i][5];
+      sum += sqrt(along * along + clips[i][6] * clips[i][6]);
+    }
     residual[0] = (sum / double(legs) - thigh) / sd;
     return true;
   }

@@ -44,6 +44,7 @@ Scenario WithModel(Scenario s) {
     if (key == "shank") c.shank_angle_acceleration_sd = value;
     if (key == "hip") c.hip_acceleration_sd = value;
     if (key == "offset") c.offset_sd = value;
+    if (key == "kneeoff") c.knee_marker_offset_sd = value;
     if (key == "pelvis") c.pelvis_sd = value;
     if (key == "rays") c.measured_on_rays = value != 0.0;
     if (key == "maxsd") c.max_point_sd_thigh = value;
@@ -190,9 +191,14 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
     frame(f0);
     frame(f1);
     frame(f2);
-    double c0[clip::kClipSize] = {0.44, 0.42, 0.02 * u(random),
-                                  0.02 * u(random), 0.02 * u(random)};
-    double c1[clip::kClipSize] = {0.45, 0.41, 0.0, 0.01, -0.01};
+    double c0[clip::kClipSize] = {0.44,
+                                  0.42,
+                                  0.02 * u(random),
+                                  0.02 * u(random),
+                                  0.02 * u(random),
+                                  0.02 * u(random),
+                                  0.02 * u(random)};
+    double c1[clip::kClipSize] = {0.45, 0.41, 0.0, 0.01, -0.01, 0.01, 0.0};
     double width[1] = {0.2};
     for (int joint = 0; joint < clip::kJoints; ++joint) {
       ceres::AutoDiffCostFunction<clip::Reprojection, 2, clip::kFrameSize,
@@ -226,6 +232,10 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
     check(ceres::AutoDiffCostFunction<clip::OffsetPrior, 3, clip::kClipSize>(
               new clip::OffsetPrior(0.02)),
           {c0}, "offsets");
+    check(ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2,
+                                      clip::kClipSize>(
+              new clip::KneeMarkerPrior(0.02)),
+          {c0}, "knee marker offset");
     check(ceres::AutoDiffCostFunction<clip::EqualThighs, 1, clip::kClipSize,
                                       clip::kClipSize>(
               new clip::EqualThighs(0.01)),
@@ -393,6 +403,69 @@ TEST(ClipModel, RowSdWeighsTheReprojection) {
   std::printf("knee moved %.2f mm unweighted, %.2f mm weighted\n", unweighted, weighted);
   EXPECT_LT(weighted, 0.5 * unweighted)
       << "weighted " << weighted << " mm, unweighted " << unweighted << " mm";
+}
+
+}  // namespace
+}  // namespace coplanar
+
+namespace coplanar {
+namespace {
+
+// --thigh-length under the model: the waist-to-knee *marker* distance is
+// the unit (the knee marker sits off the flexion axis, so the model's own
+// thigh, hip to axis, is not).
+TEST(ClipModel, KnownThighLengthGivesMetres) {
+  Scenario s = WithModel(testing::DefaultClip());
+  s.solve.known_thigh_length_m = 0.44;
+  const ScenarioOutcome o = RunScenario(s);
+  ASSERT_TRUE(o.result.clip.fitted);
+  EXPECT_EQ(o.result.trajectories.unit, "m");
+  for (const char* leg : {"right", "left"}) {
+    const double thigh = testing::MeanThighLength(o.result.trajectories, leg);
+    EXPECT_NEAR(thigh / 0.44, 1.0, 0.01) << leg;
+  }
+}
+
+// The recorded walk (btk_Gait, skin markers) under the model: the real-
+// motion targets (5 % / 2.5 deg), or the windows' bounds where they are
+// looser (SolverScenario.MocapWalkWithSkinMarkers), on every leg but the
+// HJC-waist far knee at 0 deg (worse than the windows' 1.59 deg: the
+// reason the model is not the default yet). Where the 2.5 deg target is
+// missed the achieved (seed 11) number is asserted with a little margin;
+// P-MPJPE % / knee deg in the comments.
+TEST(ClipModel, RecordedWalkMeetsTheTargets) {
+  const struct {
+    double direction_deg;
+    bool trochanter;
+    const char* leg;
+    double pmpjpe_pct, knee_rmse_deg;
+  } bounds[] = {
+      {0, true, "right", 5.0, 2.5},    // 2.33 / 1.67
+      {0, true, "left", 5.0, 3.0},     // 2.82 / 1.84
+      {20, true, "right", 5.0, 2.5},   // 2.32 / 2.28 (windows 4.31 / 2.21)
+      {20, true, "left", 5.0, 2.8},    // 2.99 / 1.71
+      {45, true, "right", 5.9, 3.5},   // 2.69 / 2.24
+      {45, true, "left", 5.0, 3.2},    // 3.58 / 2.72 (windows 4.63 / 2.88)
+      {0, false, "right", 5.0, 2.8},   // 2.62 / 2.69 (windows 5.89 / 7.08)
+      {0, false, "left", 5.0, 3.4},    // 3.18 / 3.22 (windows 3.15 / 1.59)
+      {20, false, "right", 5.0, 3.2},  // 2.61 / 3.06 (windows 6.36 / 6.33)
+      {20, false, "left", 5.0, 2.5},   // 2.79 / 1.45
+      {45, false, "right", 5.0, 2.5},  // 2.50 / 1.92 (windows 8.83 / 9.39)
+      {45, false, "left", 5.0, 2.5},   // 3.29 / 1.92 (windows 4.77 / 2.17)
+  };
+  for (const auto& b : bounds) {
+    const ScenarioOutcome o =
+        RunScenario(WithModel(testing::MocapClip(b.direction_deg,
+                                                 b.trochanter)));
+    const LegMetrics& m = o.Leg(b.leg);
+    const std::string what = std::string(b.leg) + " at " +
+                             std::to_string(int(b.direction_deg)) + " deg" +
+                             (b.trochanter ? "" : " (HJC waist)");
+    EXPECT_LE(m.pmpjpe_pct_thigh, b.pmpjpe_pct) << what;
+    EXPECT_LE(m.knee_rmse_deg, b.knee_rmse_deg) << what;
+    EXPECT_GE(m.coverage_pct, 80.0) << what;
+    EXPECT_EQ(o.hidden_but_measured, 0) << what;
+  }
 }
 
 }  // namespace

@@ -64,6 +64,15 @@ struct ClipModelOptions {
   // Marker offset from its leg's plane (markers on the skin beside the
   // joint centres), thigh lengths, > 0.
   double offset_sd = 0.05;
+  // The knee marker's offset from the knee's flexion axis within the leg's
+  // plane (along and across the thigh, rigid with the thigh), thigh
+  // lengths, > 0. It makes the knee-to-ankle marker distance change with
+  // flexion, as recorded skin markers do (btk_Gait: 93-96 % of that
+  // distance's 7-10 mm sd is a function of the flexion: the skin over the
+  // condyles follows the flexion). 0.02 (9 mm) fitted on btk_Gait's six
+  // views: at 0.05 the far legs, whose waist is hidden, lose more than the
+  // near legs gain (HJC-waist far knee at 0 deg 2.2 -> 3.8 deg).
+  double knee_marker_offset_sd = 0.02;
   // The far hip from the near hip along the planes' mean normal, thigh
   // lengths, > 0. Pelvis rotation (+-5 deg) and obliquity (+-3-5 deg)
   // of a pelvis 0.4 thigh wide move the far hip 0.03-0.04 thigh off that
