@@ -106,7 +106,8 @@ void AddClipModelFlags(ArgParser* parser, ClipModelOptions* o) {
                  "clip (a slowly turning plane per leg; points get an sd)");
   f.Alias("clip-model", "enabled");
   COPLANAR_FIELD(f, o, pixel_sd, "PIXELS",
-                 "clip model: a marker's position sd when its row has none");
+                 "clip model: a marker's reprojection sd, its row's "
+                 "detector sd (sd_px) added in quadrature");
   COPLANAR_FIELD(f, o, robust_threshold_sd, "SD",
                  "clip model: Huber loss threshold, pixel sds");
   COPLANAR_FIELD(f, o, thigh_angle_acceleration_sd, "RAD/S2",
@@ -121,6 +122,9 @@ void AddClipModelFlags(ArgParser* parser, ClipModelOptions* o) {
                  "clip model: sd of a leg plane's shift along its normal");
   COPLANAR_FIELD(f, o, offset_sd, "THIGHS",
                  "clip model: sd of a marker's offset from its plane");
+  COPLANAR_FIELD(f, o, knee_marker_offset_sd, "THIGHS",
+                 "clip model: sd of the knee marker's in-plane offset from "
+                 "the flexion axis");
   COPLANAR_FIELD(f, o, pelvis_sd, "THIGHS",
                  "clip model: sd of the far hip from the pelvis line");
   COPLANAR_FIELD(f, o, link_length_sd, "THIGHS",

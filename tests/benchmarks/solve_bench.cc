@@ -145,6 +145,7 @@ void BM_SolveClip(benchmark::State& state) {
     SolveResult result = SolveTracks(tracks, camera, options);
     benchmark::DoNotOptimize(result.trajectories.joints.front().camera);
     state.counters["model_s"] = result.clip.seconds;
+    if (result.clip.fitted) state.SetLabel(result.clip.BriefReport());
   }
 }
 BENCHMARK(BM_SolveClip)
