@@ -19,6 +19,22 @@ constexpr double kReacquireMotionMin = 0.02;
 // A partly covered blob's circle has the marker's radius within this
 // fraction (the fit ties it to the radius given in the search window).
 constexpr double kPartialRadiusTolerance = 0.25;
+// A lost joint re-acquired from a partly covered blob, and the partial
+// measurements backfilled before it, need a circle of the marker's size
+// within this fraction: with no prediction to hold it, a circle fitted
+// without the marker's size (the first frames, searched whole) shrinks
+// with the cover and its centre moves by the radius lost (720p clutter
+// clip: radii 6.1 -> 5.0 over 7 frames while 10 -> 50 % covered, centres
+// 0.6 -> 2.8 px off). The disc fit ties its radius to the tracker's with
+// sd 4 %: this is 2.5 sd.
+constexpr double kReacquirePartialRadiusTolerance = 0.10;
+// A marker never measured whole has no size of its own: its disc fit is
+// tied to the leg's other markers' size (another depth), so it is taken
+// partly covered only while its fit's sd is at most this, pixels per axis
+// (an expected 2D error of 0.85 px). Fitted to one clip: on the running
+// clip at 20 deg the far waist, first seen behind the arm, gave fits of
+// sd 0.5-0.65 px 0.3-1.0 px off at 15-25 % covered.
+constexpr double kUnsizedPartialMaxSdPx = 0.6;
 // A leg found in part is compared with a tracked leg: its top joint lies
 // within this fraction of that leg's chain length of the other's height
 // (the waists share the pelvis), the joints below within 2x and 3x as
@@ -54,6 +70,7 @@ struct Blob {
     Vec2 pixel;
     double area, circularity, edge_deficit;
     double sd_px;  // the detection's position sd
+    double radius;
     bool partial;  // measured by its outline's circle (partly covered)
   };
   std::deque<Seen> history;  // measurements, oldest first
@@ -342,19 +359,26 @@ struct MarkerTracker::Impl {
   void AcceptMeasurements(Leg& leg, std::vector<Detection>& all);
   // Whether a blob measured by its outline's circle (Detection::fit) is
   // this marker partly covered: the circle's radius is the marker's.
-  bool PartialOk(const Leg& leg, const Slot& s, const OutlineFit& fit) const {
+  // `tolerance`: relative radius difference allowed.
+  bool PartialOk(const Leg& leg, const Slot& s, const OutlineFit& fit,
+                 double tolerance = kPartialRadiusTolerance) const {
     if (!fit.ok) return false;
+    if (!(s.radius > 0) && !(fit.sd_px <= kUnsizedPartialMaxSdPx)) return false;
     const double radius = s.radius > 0 ? s.radius : MeanRadius(leg);
     if (!(radius > 0)) return false;
-    return std::abs(fit.radius_px / radius - 1) <= kPartialRadiusTolerance;
+    return std::abs(fit.radius_px / radius - 1) <= tolerance;
   }
   // Whether detection d is joint s's measurement by its shape: whole, or
   // partly covered and measured by its circle (then d becomes the
-  // circle's measurement).
+  // circle's measurement). A lost joint (no prediction to hold the blob
+  // to) takes a partial one only when its circle has the marker's size
+  // within kReacquirePartialRadiusTolerance.
   bool MeasurementOk(const Leg& leg, const Slot& s, Detection& d) const {
-    if (d.partial) return PartialOk(leg, s, d.fit);
+    const double tolerance = s.has_pos ? kPartialRadiusTolerance
+                                       : kReacquirePartialRadiusTolerance;
+    if (d.partial) return PartialOk(leg, s, d.fit, tolerance);
     if (ShapeOk(leg, s, d)) return true;
-    if (!PartialOk(leg, s, d.fit)) return false;
+    if (!PartialOk(leg, s, d.fit, tolerance)) return false;
     d.partial = true;
     d.pixel = d.fit.pixel;
     d.radius_px = d.fit.radius_px;
@@ -395,6 +419,36 @@ struct MarkerTracker::Impl {
     }
   }
   void Backfill(int leg_index, int j, const Blob& blob);
+  // Mean radius of the markers with a size in the frame's result (all
+  // legs), or of the slots now when f is the current frame; 0 if none.
+  double WalkerScaleAt(int f) const {
+    double sum = 0;
+    int n = 0;
+    if (f >= frame) {
+      for (const Leg& leg : legs) {
+        for (const Slot& s : leg.slots) {
+          if (s.radius > 0) sum += s.radius, ++n;
+        }
+      }
+    } else if (const TrackerFrame* tf =
+                   const_cast<Impl*>(this)->RecentFrame(f)) {
+      for (const auto& leg : tf->legs) {
+        for (const TrackedMarker& tm : leg) {
+          if (tm.radius_px > 0) sum += tm.radius_px, ++n;
+        }
+      }
+    }
+    return n ? sum / n : 0;
+  }
+  // The radius joint j's marker had at frame f: its running radius now
+  // (or the leg's markers') taken back by the walker's size change.
+  double ExpectedRadiusAt(int leg_index, int j, int f) const {
+    const Leg& leg = legs[leg_index];
+    const double now =
+        leg.slots[j].radius > 0 ? leg.slots[j].radius : MeanRadius(leg);
+    const double then = WalkerScaleAt(f), scale_now = WalkerScaleAt(frame);
+    return then > 0 && scale_now > 0 ? now * then / scale_now : now;
+  }
   double MeanArea(const Leg& leg) const {
     double sum = 0;
     int n = 0;
@@ -495,7 +549,7 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
     blob.history.push_back(
         {frame, d.pixel, d.area_px, d.circularity, d.edge_deficit_px,
-         d.sd_px, d.partial});
+         d.sd_px, d.radius_px, d.partial});
     while (static_cast<int>(blob.history.size()) > options.history_frames) {
       blob.history.pop_front();
     }
@@ -514,7 +568,7 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     if (options.history_frames > 0) {
       blob.history.push_back(
           {frame, blob.p, all[d].area_px, all[d].circularity,
-           all[d].edge_deficit_px, all[d].sd_px, all[d].partial});
+           all[d].edge_deficit_px, all[d].sd_px, all[d].radius_px, all[d].partial});
     }
     leg.blobs.push_back(std::move(blob));
   }
@@ -770,7 +824,12 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     // A partly covered blob measured by its circle is filled in as such;
     // the shape tests are for centroids.
     if (h.partial) {
-      // (its circle's radius was checked against the blob's when measured)
+      // Its circle must have the marker's size then (see
+      // kReacquirePartialRadiusTolerance).
+      if (!(std::abs(h.radius / ExpectedRadiusAt(leg_index, j, f) - 1) <=
+            kReacquirePartialRadiusTolerance)) {
+        continue;
+      }
     } else if (options.partial_shape_loss > 0 &&
         loss > ShapeTolerance(std::sqrt(area_near(f) / M_PI))) {
       continue;
@@ -831,13 +890,9 @@ void MarkerTracker::Impl::Rebind(int leg_index,
       const Blob& blob = leg.blobs[b];
       if (blob.det < 0 || blob.slot >= 0 || blob.clutter) continue;
       Detection& d = all[blob.det];
-      // A predicted joint may take a partly covered blob (measured by its
-      // disc); a lost one only a whole marker (a clutter piece fitted as a
-      // disc of the marker's size, kept by its links, was taken once).
-      if (s.has_pos ? !MeasurementOk(leg, s, d)
-                    : d.partial || !ShapeOk(leg, s, d)) {
-        continue;
-      }
+      // A partly covered blob (measured by its disc) is taken with the
+      // marker's size (MeasurementOk; tighter for a lost joint).
+      if (!MeasurementOk(leg, s, d)) continue;
       double cost;
       if (s.has_pos) {
         // A predicted joint: near its prediction, and moving like it (a

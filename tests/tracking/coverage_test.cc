@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -85,6 +86,7 @@ const Outcome& Tracked(const std::string& name) {
   slot->score = testing::ScoreTracks(slot->truth, slot->result.tracks);
   SetQuiet(false);
   std::printf("[ %s ] %s\n", name.c_str(), slot->score.ToString().c_str());
+  if (std::getenv("COVERAGE_DEBUG")) testing::DumpRows(slot->truth, slot->result.tracks);
   return *slot;
 }
 
@@ -158,13 +160,14 @@ TEST(Coverage, DISABLED_ArmOverTheWaistSideViewLightlyCovered) {
   ExpectLightlyCoveredAccuracy("walk0-arms");
 }
 
-// Measured 0.983: the far leg's waist, lost behind the near arm, comes
-// back partly covered and a lost joint is found again only from a whole
-// marker.
-TEST(Coverage, DISABLED_WalkingAt20DegRecall) { ExpectRecall("walk20"); }
+// 0.983 while a lost joint was found again only from a whole marker (the
+// far waist, lost behind the near arm, comes back partly covered); 0.993
+// with partial re-acquisition.
+TEST(Coverage, WalkingAt20DegRecall) { ExpectRecall("walk20"); }
 TEST(Coverage, WalkingAt20DegAccuracy) { ExpectAccuracy("walk20"); }
 TEST(Coverage, WalkingAt20DegIdentity) { ExpectIdentity("walk20"); }
-// Measured 0.40 px (2 rows).
+// Measured 0.40 px (2 rows; 1 of them detected before partial
+// re-acquisition, 0.19 px).
 TEST(Coverage, DISABLED_WalkingAt20DegLightlyCovered) {
   ExpectLightlyCoveredAccuracy("walk20");
 }
@@ -181,14 +184,16 @@ TEST(Coverage, DISABLED_WalkingAt45DegLightlyCovered) {
 TEST(Coverage, MarkersCutByTheImageBorderRecall) { ExpectRecall("border"); }
 TEST(Coverage, MarkersCutByTheImageBorderAccuracy) { ExpectAccuracy("border"); }
 TEST(Coverage, MarkersCutByTheImageBorderIdentity) { ExpectIdentity("border"); }
-// Measured 0.66 px (2 of 3 rows detected).
+// Measured 0.61 px (3 of 3 rows detected; 0.66 px, 2 rows, before
+// partial re-acquisition).
 TEST(Coverage, DISABLED_MarkersCutByTheImageBorderLightlyCovered) {
   ExpectLightlyCoveredAccuracy("border");
 }
 
 TEST(Coverage, RunningAt20DegIdentity) { ExpectIdentity("run20"); }
-// Measured: 0.938 of markers, left leg 0.849 (the left waist lost behind
-// the arm for 12 frames, as on walk20).
+// Measured: 0.978 of markers, left leg 0.946 (0.938 and 0.849 before
+// partial re-acquisition: the left waist was lost behind the arm for 12
+// frames, as on walk20).
 TEST(Coverage, DISABLED_RunningAt20DegRecall) { ExpectRecall("run20"); }
 TEST(Coverage, RunningAt20DegAccuracy) { ExpectAccuracy("run20"); }
 

@@ -157,6 +157,7 @@ TEST_F(TrackVideoTest, PartlyCoveredMarkersTakeNoClutter) {
     const TrackVideoResult r = TrackVideo(clip.dir + "/clip.mp4", o);
     const testing::TrackScore s = testing::ScoreTracks(clip.truth, r.tracks);
     std::printf("[ %s, partial ] %s\n", name.c_str(), s.ToString().c_str());
+    if (std::getenv("COVERAGE_DEBUG")) testing::DumpRows(clip.truth, r.tracks);
     EXPECT_GE(s.recall(), kMinRecall) << name;
     EXPECT_EQ(s.identity_switches, 0) << name;
     EXPECT_EQ(s.far_rows, 0) << name;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <cstdio>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -205,6 +206,32 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
   }
   score.normalised_error = with_sd ? std::sqrt(z2 / with_sd) : 0;
   return score;
+}
+
+// Prints the rows a coverage score depends on (set COVERAGE_DEBUG=1 when
+// running the tests): markers measurable but not detected, detected ones
+// partly covered or not measurable, and any more than 1 px off.
+inline void DumpRows(const SynthTruth& truth, const Tracks2D& est) {
+  const Tracks2D& t2 = truth.truth2d;
+  for (size_t m = 0; m < t2.markers.size(); ++m) {
+    const MarkerTrack& tm = t2.markers[m];
+    const MarkerTrack* e = est.Find(tm.leg, tm.joint);
+    if (!e) continue;
+    for (int f = 0; f < t2.num_frames() && f < est.num_frames(); ++f) {
+      const double covered = 1 - truth.visible_fraction[m][f];
+      const bool measurable = truth.centre_visible[m][f] && covered <= 0.5;
+      const bool detected = e->status[f] == MarkerStatus::kDetected;
+      const bool partial = tm.status[f] != MarkerStatus::kDetected;
+      const double error =
+          detected ? (e->pixel[f] - tm.pixel[f]).norm() : 0.0;
+      if (measurable == detected && !(detected && partial) && error <= 1.0) {
+        continue;
+      }
+      std::printf("  %s %s frame %d covered %.3f %s error %.2f sd %.2f\n",
+                  tm.leg.c_str(), tm.joint.c_str(), f, covered,
+                  ToString(e->status[f]), error, e->Sd(f));
+    }
+  }
 }
 
 }  // namespace coplanar::testing
