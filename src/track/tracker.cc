@@ -943,7 +943,14 @@ void MarkerTracker::Impl::Rebind(int leg_index,
         cost = 1.0;
         for (int k = 0; k < n && ok; ++k) {
           if (k == j || !have[k]) continue;
-          ok = k < j ? pos[k].y() < d.pixel.y() : pos[k].y() > d.pixel.y();
+          // Image height orders it only against the leg's top joint (the
+          // thigh hangs from the waist); the joints below may pass each
+          // other (an ankle above its knee in running swing): which joint
+          // the blob is, is told by the lengths of its links, now and in
+          // the frames before (RigidHistory), not by its height.
+          if (k == 0 || j == 0) {
+            ok = k < j ? pos[k].y() < d.pixel.y() : pos[k].y() > d.pixel.y();
+          }
           double expected = 0;
           bool all_known = true;
           for (int m = std::min(j, k); m < std::max(j, k); ++m) {

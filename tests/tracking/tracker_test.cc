@@ -42,6 +42,10 @@ struct ToyWalker {
   // Legs seen steeply (walking away at 60 deg): a shank swinging in depth
   // shortens in the image by up to this fraction as the knee flexes.
   double shank_foreshortening = 0.0;
+  // The knee's flexion, radians per unit of the bend cycle (0..2): 0.3
+  // walks; above about 0.8 the ankle rises above the knee in swing
+  // (running).
+  double knee_bend = 0.3;
   double Scale(int frame) const { return 1.0 / (1.0 + recede * frame); }
   double Radius(int frame) const { return radius * Scale(frame); }
   double MarkerRadius(int frame, int leg, int joint) const {
@@ -61,7 +65,7 @@ struct ToyWalker {
         waist + l * Eigen::Vector2d(oblique * std::sin(thigh), std::cos(thigh));
     if (joint == 1) return knee;
     const double bend = 1 + std::sin(phase + 1.0);  // 0..2
-    const double shank = thigh - 0.3 * bend;
+    const double shank = thigh - knee_bend * bend;
     const double ls = l * (1 - 0.5 * shank_foreshortening * bend);
     return knee +
            ls * Eigen::Vector2d(oblique * std::sin(shank), std::cos(shank));
@@ -203,6 +207,38 @@ TEST(Tracker, LostJointBackInTheLastFramesIsConfirmedAtFinish) {
       EXPECT_LT((knee.pixel - w.Joint(f, 0, 1)).norm(), kDrawnTolPx);
     }
     EXPECT_EQ(out[frames - back - 1][0][1].status, MarkerStatus::kLost);
+  }
+}
+
+// Issue 11: a lost joint is named by continuity (its links' lengths now
+// and in the frames before), not by image height. A running leg's ankle,
+// lost for 10 frames, comes back above its knee (swing) and is found
+// again there.
+TEST(Tracker, LostAnkleBackAboveItsKneeIsFoundAgain) {
+  ToyWalker w;
+  w.knee_bend = 1.3;
+  TrackerOptions options;
+  options.max_predicted_frames = 5;
+  // The frames of the second cycle where the ankle is above the knee.
+  int above_from = -1, above_to = -1;
+  for (int f = 30; f < 60; ++f) {
+    if (w.Joint(f, 0, 2).y() < w.Joint(f, 0, 1).y() - 10) {
+      if (above_from < 0) above_from = f;
+      above_to = f;
+    } else if (above_from >= 0) {
+      break;
+    }
+  }
+  ASSERT_GE(above_to - above_from, 6);
+  const int hide_to = above_from;  // back in the first frame above
+  const Frames out = RunTracker(
+      above_to + 1, DrawHiding(w, 0, 2, hide_to - 10, hide_to), options);
+  EXPECT_EQ(out[hide_to - 2][0][2].status, MarkerStatus::kLost);
+  for (int f = hide_to + 1; f <= above_to; ++f) {
+    const TrackedMarker& ankle = out[f][0][2];
+    ASSERT_EQ(ankle.status, MarkerStatus::kDetected) << "frame " << f;
+    EXPECT_LT((ankle.pixel - w.Joint(f, 0, 2)).norm(), kDrawnTolPx);
+    EXPECT_LT(ankle.pixel.y(), out[f][0][1].pixel.y()) << "frame " << f;
   }
 }
 
