@@ -9,6 +9,7 @@
 #include "coplanar/core/error.h"
 #include "coplanar/core/lens_check.h"
 #include "coplanar/core/output_dir.h"
+#include "yaml_check.h"
 
 namespace coplanar {
 
@@ -61,6 +62,7 @@ void RefuseOtherDistortionModels(const cv::FileStorage& fs,
 }
 
 Camera ReadCameraFile(const std::string& path) {
+  CheckSingleYamlDocument(path);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) {

@@ -7,6 +7,7 @@
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
+#include "yaml_check.h"
 
 namespace coplanar {
 
@@ -35,6 +36,7 @@ MarkerSet MarkerSet::Default() {
 
 namespace {
 MarkerSet ReadMarkerSetFile(const std::string& path) {
+  CheckSingleYamlDocument(path);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) {

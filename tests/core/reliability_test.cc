@@ -401,20 +401,56 @@ TEST(Reliability, Case06_InterruptedFirstRunLeavesNoFolderNorParents) {
 }
 
 TEST(Reliability, Case06_SignalEndsARunStuckInALibrary) {
-  // OpenCV 4.6's YAML parser never returns on this file (found by
-  // fuzz/fuzz_markers_yaml; an upstream bug, kept in tests/data/fuzz-hangs/):
-  // SIGTERM must still end the run, and leave nothing.
+  // A call that never returns (reading a marker set from a FIFO nobody
+  // writes; before, OpenCV 4.6's YAML parser on some fuzzed files, see
+  // Case10_YamlOpenCvWouldHangOnIsRefused): SIGTERM must still end the run,
+  // and leave nothing.
   const SmallClip& clip = Clip();
   testing::TempDir dir("signal-hang");
-  const std::string hang = std::string(COPLANAR_TEST_DATA_DIR) +
-                           "/fuzz-hangs/markers_yaml/"
-                           "opencv-4.6-yaml-parser-hang.yml";
+  testing::TempDir fifo_dir("signal-hang-fifo");
+  const std::string fifo = fifo_dir / "markers.yml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const pid_t pid = Spawn({COPLANAR_BINARY, "track", clip.video(), "--markers",
-                           hang, "--out", dir / "out"});
+                           fifo, "--out", dir / "out"});
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ::kill(pid, SIGTERM);
   EXPECT_EQ(Wait(pid), 143);
   EXPECT_EQ(testing::CountEntries(dir.str()), 0);
+}
+
+// OpenCV 4.6's YAML parser never returns on these files (found by
+// fuzz/fuzz_markers_yaml and fuzz/fuzz_camera; an upstream bug): each holds
+// a second document or directive, which coplanar refuses before OpenCV
+// reads the file. Were the guard gone, this test would hang, not pass.
+TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
+  const std::string data = std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/";
+  const std::vector<std::pair<std::string, bool>> files = {
+      {"markers_yaml/opencv-4.6-hang-second-document.yml", false},
+      {"markers_yaml/opencv-4.6-hang-directive-after-dashes.yml", false},
+      {"camera/opencv-4.6-hang-text-after-dashes.yml", true},
+      {"camera/opencv-4.6-hang-directive-after-dashes.yml", true},
+  };
+  for (const auto& [name, is_camera] : files) {
+    const std::string path = data + name;
+    ASSERT_TRUE(fs::exists(path)) << path;
+    try {
+      if (is_camera) {
+        Camera::Load(path);
+      } else {
+        MarkerSet::Load(path);
+      }
+      ADD_FAILURE() << path << ": accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_TRUE(what.find("one document per file") != std::string::npos ||
+                  what.find("text after '---'") != std::string::npos)
+          << what;
+    }
+  }
+  // What OpenCV writes, and the bundled files, still read.
+  EXPECT_NO_THROW(Camera::Load(COPLANAR_SAMPLES_DIR "/walk/camera.yml"));
+  EXPECT_NO_THROW(MarkerSet::Load(COPLANAR_SAMPLES_DIR "/walk/markers.yml"));
 }
 
 TEST(Reliability, Case05_RunWithoutOverlayLeavesNoStaleVideo) {
