@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "coplanar/core/error.h"
+#include "coplanar/core/utf8.h"
 
 namespace coplanar {
 
@@ -62,24 +63,6 @@ size_t Json::size() const {
   return 0;
 }
 
-namespace {
-// Length of the valid UTF-8 sequence at text[i] (0 when invalid): JSON must
-// be UTF-8, and a path may hold any bytes.
-size_t Utf8Length(const std::string& text, size_t i) {
-  const unsigned char c = text[i];
-  size_t n = c >= 0xF0 && c <= 0xF4 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
-  if (c >= 0xF5 || i + n > text.size()) return 0;
-  for (size_t k = 1; k < n; ++k) {
-    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
-  }
-  const unsigned char c1 = n > 1 ? text[i + 1] : 0;
-  if ((c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 > 0x9F) ||
-      (c == 0xF0 && c1 < 0x90) || (c == 0xF4 && c1 > 0x8F)) {
-    return 0;  // overlong, surrogate or beyond U+10FFFF
-  }
-  return n;
-}
-}  // namespace
 
 std::string JsonQuote(const std::string& text) {
   std::string out = "\"";

@@ -420,13 +420,15 @@ TEST(Reliability, Case06_SignalEndsARunStuckInALibrary) {
 
 // OpenCV 4.6's YAML parser never returns on these files (found by
 // fuzz/fuzz_markers_yaml and fuzz/fuzz_camera; an upstream bug): each holds
-// a second document or directive, which coplanar refuses before OpenCV
-// reads the file. Were the guard gone, this test would hang, not pass.
+// a second document or directive, text after '---' or bytes that are
+// not printable UTF-8, which coplanar refuses before OpenCV reads the
+// file. Were the guard gone, this test would hang, not pass.
 TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
   const std::string data = std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/";
   const std::vector<std::pair<std::string, bool>> files = {
       {"markers_yaml/opencv-4.6-hang-second-document.yml", false},
       {"markers_yaml/opencv-4.6-hang-directive-after-dashes.yml", false},
+      {"markers_yaml/opencv-4.6-hang-stray-bytes-after-dashes.yml", false},
       {"camera/opencv-4.6-hang-text-after-dashes.yml", true},
       {"camera/opencv-4.6-hang-directive-after-dashes.yml", true},
   };
@@ -444,7 +446,8 @@ TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
       const std::string what = e.what();
       EXPECT_NE(what.find(path), std::string::npos) << what;
       EXPECT_TRUE(what.find("one document per file") != std::string::npos ||
-                  what.find("text after '---'") != std::string::npos)
+                  what.find("text after '---'") != std::string::npos ||
+                  what.find("printable UTF-8") != std::string::npos)
           << what;
     }
   }
