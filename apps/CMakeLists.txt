@@ -2,7 +2,7 @@
 file(GLOB COPLANAR_COMMAND_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
 add_executable(coplanar main.cc command.cc flag_names.cc option_file.cc
-  track_flags.cc solve_flags.cc result_folder.cc
+  track_flags.cc solve_flags.cc output_flags.cc result_folder.cc
   ${COPLANAR_COMMAND_SOURCES})
 foreach(module IN LISTS COPLANAR_MODULES)
   if(TARGET coplanar_${module})

@@ -14,6 +14,7 @@
 #include "coplanar/render/animation.h"
 #include "coplanar/video/video_writer.h"
 #include "result_folder.h"
+#include "stage_flags.h"
 
 namespace coplanar::cli {
 namespace {
@@ -46,15 +47,10 @@ int RunAnimate(int argc, char** argv) {
               "same frame count and rate as the input.");
   p.AddPositional("DIR", &dir, "result folder of coplanar run/solve");
   p.AddOption("out", "FILE", &out, "output video (default DIR/animation.mp4)");
-  p.AddOption("view-azimuth", "DEGREES", &options.azimuth_deg,
-              "view turned about the vertical from the real camera's, degrees");
-  p.AddOption("view-elevation", "DEGREES", &options.elevation_deg,
-              "view tilted down, degrees");
-  p.AddOption("width", "PIXELS", &options.width, "video width, pixels (even)");
-  p.AddOption("height", "PIXELS", &options.height,
-              "video height, pixels (even)");
-  p.AddOption("trail", "FRAMES", &options.trail_frames,
-              "ankle trail length, frames");
+  AddAnimationFlags(&p, &options);
+  p.Alias("width", "view-width");
+  p.Alias("height", "view-height");
+  p.Alias("trail", "view-trail");
   p.AddOption("crf", "CRF", &video.crf, "x264 quality (0 = lossless .. 51)");
   if (!p.Parse(argc, argv)) return kExitOk;
   options.Check();

@@ -7,6 +7,7 @@
 #include "coplanar/core/output_dir.h"
 #include "coplanar/report/report.h"
 #include "result_folder.h"
+#include "stage_flags.h"
 
 namespace coplanar::cli {
 namespace {
@@ -22,10 +23,9 @@ int RunReport(int argc, char** argv) {
               "only; nothing is fetched from the network.");
   p.AddPositional("DIR", &dir, "result folder (has summary.json)");
   p.AddOption("out", "FILE", &out, "output file (default DIR/report.html)");
-  p.AddOption("stills", "N", &options.thumbnails,
-              "overlay stills taken from DIR/overlay.mp4, count");
-  p.AddOption("still-width", "PIXELS", &options.thumbnail_width,
-              "width of the stills, pixels");
+  AddReportFlags(&p, &options);
+  p.Alias("stills", "report-thumbnails");
+  p.Alias("still-width", "report-thumbnail-width");
   if (!p.Parse(argc, argv)) return kExitOk;
   RequireResultFolder(dir);
   if (out.empty()) out = (std::filesystem::path(dir) / "report.html").string();

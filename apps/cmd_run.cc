@@ -61,7 +61,8 @@ void AddRunFlags(ArgParser* parser, RunOptions* o) {
   f.Alias("no-report", "write_report", true);
 }
 
-// The exports' and the animation's flags (not yet one per field).
+// The exports' flags (ExportOptions: not yet one per field) and the
+// outputs' (one per field: output_flags.cc).
 void AddExportFlags(ArgParser* parser, RunOptions* o) {
   ExportOptions* e = &o->exports;
   parser->AddText(
@@ -93,18 +94,9 @@ void AddExportFlags(ArgParser* parser, RunOptions* o) {
         e->trc.units =
             units == "mm" ? TrcUnits::kMillimetres : TrcUnits::kMetres;
       });
-  parser->AddOption("filter-hz", "HZ", &e->filter.cutoff_hz,
-                    "zero-lag Butterworth low-pass cutoff of the exports");
-  parser->AddOption("filter-order", "N", &e->filter.order,
-                    "order of the zero-lag filter (even: order/2 forward and "
-                    "backward)");
-  parser->AddBool("filter", &e->filter.enabled,
-                  "exports and events from filtered points (off: the "
-                  "unfiltered ones)");
-  parser->AddOption("view-azimuth", "DEGREES", &o->animation.azimuth_deg,
-                    "animation.mp4: view turned about the vertical");
-  parser->AddOption("view-elevation", "DEGREES", &o->animation.elevation_deg,
-                    "animation.mp4: view tilted down");
+  AddFilterFlags(parser, &e->filter);
+  AddAnimationFlags(parser, &o->animation);
+  AddReportFlags(parser, &o->report);
 }
 
 int RunRun(int argc, char** argv) {

@@ -69,6 +69,17 @@ const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds() {
       {"window-threshold", {0, 10000, true}},
       {"window-overlap", {0, 100000}},
       {"max-fill", {0, 100000}},
+      // counts and iteration limits that set memory or time (issue 16
+      // made them flags; Check() gives their lower limits)
+      {"window-step", {1, 100000}},
+      {"window-max-gap", {0, 100000}},
+      {"ga-elite-count", {0, 100000}},
+      {"ga-mating-pool-size", {0, 100000}},
+      {"ga-tournament-size", {1, 100000}},
+      {"ga-stall-generations", {0, 100000}},
+      {"refine-max-iterations", {1, 100000}},
+      {"clip-max-iterations", {1, 100000}},
+      {"anchor-min-anchors", {1, 100}},
       {"pelvis-sd", {0, 100, true}},
       {"pelvis-axis-weight", {0, 1}},
       {"max-joint-offset", {0, 10}},
@@ -96,6 +107,9 @@ const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds() {
       // rendering
       {"view-azimuth", {-kDeg, kDeg}},
       {"view-elevation", {-90, 90}},
+      {"view-width", {16, 16384}},
+      {"view-height", {16, 16384}},
+      {"view-trail", {0, 100000}},
       // synth
       {"width", {2, 16384}},
       {"height", {2, 16384}},

@@ -6,8 +6,8 @@
 //
 // The rule (docs/cli.md "Flags and options"): the flag is the struct's
 // prefix followed by the field's name with '_' -> '-', a trailing unit
-// (_px, _m, _deg, _frames, _thigh, _dir, _path) dropped -- the placeholder
-// names the unit instead (--window-threshold PIXELS for
+// (_px, _m, _deg, _frames, _thigh, _s, _hz, _dir, _path) dropped -- the
+// placeholder names the unit instead (--window-threshold PIXELS for
 // WindowOptions::threshold_px). A bool field `x` is --x / --no-x. Older
 // spellings stay as aliases (--gate, --ga-population, --model-points).
 // A field added to one of these structs must be registered here (the test
@@ -18,6 +18,9 @@
 
 namespace coplanar {
 struct AnchorOptions;
+struct AnimationOptions;
+struct ButterworthOptions;
+struct ReportOptions;
 struct ClipModelOptions;
 struct DetectOptions;
 struct GeneticOptions;
@@ -90,5 +93,11 @@ void AddClipModelFlags(ArgParser* parser, ClipModelOptions* o);
 // The solver: SolveOptions' fields and the four above.
 void AddSolveFlags(ArgParser* parser, SolveOptions* o);
 void AddAnchorFlags(ArgParser* parser, AnchorOptions* o);
+
+// Outputs (output_flags.cc): animation.mp4, report.html, the exports'
+// low-pass filter.
+void AddAnimationFlags(ArgParser* parser, AnimationOptions* o);
+void AddReportFlags(ArgParser* parser, ReportOptions* o);
+void AddFilterFlags(ArgParser* parser, ButterworthOptions* o);
 
 }  // namespace coplanar::cli

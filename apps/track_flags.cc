@@ -9,8 +9,8 @@ namespace coplanar::cli {
 
 std::string FlagOfField(const std::string& prefix, const std::string& field) {
   std::string name = field;
-  for (const char* unit :
-       {"_px", "_m", "_deg", "_frames", "_thigh", "_dir", "_path"}) {
+  for (const char* unit : {"_px", "_m", "_deg", "_frames", "_thigh", "_s",
+                           "_hz", "_dir", "_path"}) {
     const std::string suffix = unit;
     if (name.size() > suffix.size() &&
         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {

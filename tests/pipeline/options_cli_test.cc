@@ -115,8 +115,8 @@ TEST(OptionsCli, RunReadsTheOptionFilesOfTrackAndSolve) {
 
 // The rule of docs/cli.md: prefix + field, '_' -> '-', a unit dropped.
 std::string FlagOfField(const std::string& prefix, std::string field) {
-  for (const std::string unit :
-       {"_px", "_m", "_deg", "_frames", "_thigh", "_dir", "_path"}) {
+  for (const std::string unit : {"_px", "_m", "_deg", "_frames", "_thigh", "_s",
+                                 "_hz", "_dir", "_path"}) {
     if (field.size() > unit.size() &&
         field.compare(field.size() - unit.size(), unit.size(), unit) == 0) {
       field.resize(field.size() - unit.size());
@@ -177,6 +177,9 @@ TEST(OptionsCli, EveryOptionFieldHasAFlag) {
       {"coplanar/solve/clip_model.h", "ClipModelOptions", "clip-"},
       {"coplanar/pipeline/run.h", "AnchorOptions", "anchor-"},
       {"coplanar/pipeline/run.h", "RunOptions", ""},
+      {"coplanar/render/animation.h", "AnimationOptions", "view-"},
+      {"coplanar/report/report.h", "ReportOptions", "report-"},
+      {"coplanar/analysis/filter.h", "ButterworthOptions", "filter-"},
   };
   // Fields that are not flags, and why.
   const std::set<std::string> not_flags = {
@@ -216,7 +219,8 @@ TEST(OptionsCli, EveryOptionFieldHasAFlag) {
       const std::string flag = FlagOfField(s.prefix, field);
       EXPECT_TRUE(flags.count(flag))
           << s.name << "::" << field << " has no flag --" << flag
-          << " (register it in apps/track_flags.cc or apps/solve_flags.cc)";
+          << " (register it in apps/track_flags.cc, solve_flags.cc or "
+             "output_flags.cc)";
       ++checked;
     }
   }
@@ -317,9 +321,10 @@ TEST(OptionsCli, CheckMessagesNameTheFlag) {
   EXPECT_EQ(r.output.find("TrackerOptions"), std::string::npos) << r.output;
   const auto s = testing::RunCoplanar("solve " + kPaperFrames + " --camera " +
                                       kPaperCamera + " -o " + (dir / "s") +
-                                      " --window-step 0");
+                                      " --window-overlap 20");  // >= 15
   EXPECT_EQ(s.exit_code, 2) << s.output;
-  EXPECT_NE(s.output.find("--window-step = 0"), std::string::npos) << s.output;
+  EXPECT_NE(s.output.find("--window-overlap = 20"), std::string::npos)
+      << s.output;
 }
 
 TEST(OptionsCli, QuietSilencesAndVerboseAddsTheWindowReport) {
