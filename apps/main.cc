@@ -65,8 +65,9 @@ int main(int argc, char** argv) {
       const int code = c.run(argc - 1, argv + 1);
       // Printed results are output too (`coplanar eval > /full/disk`).
       if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-        throw coplanar::InputError(std::string("standard output: write failed: ") +
-                                   std::strerror(errno));
+        throw coplanar::InputError(
+            std::string("standard output: write failed: ") +
+            std::strerror(errno));
       }
       return code;
     } catch (const coplanar::Interrupted& e) {

@@ -27,8 +27,8 @@ inline std::string WriteInput(const uint8_t* data, size_t size,
                               const std::string& extension) {
   static const std::string dir =
       access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-  const std::string path = dir + "/coplanar-fuzz-" +
-                           std::to_string(getpid()) + extension;
+  const std::string path =
+      dir + "/coplanar-fuzz-" + std::to_string(getpid()) + extension;
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();

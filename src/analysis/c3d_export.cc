@@ -21,8 +21,8 @@ std::string C3dEventContext(const std::string& leg) {
   return s;
 }
 
-C3dFile MakeC3d(const Trajectories3D& t, const GaitResult& gait,
-                double rate_hz, const TrcOptions& trc) {
+C3dFile MakeC3d(const Trajectories3D& t, const GaitResult& gait, double rate_hz,
+                const TrcOptions& trc) {
   C3dFile c3d;
   c3d.rate_hz = rate_hz;
   c3d.units = TrcUnit(t.unit, trc.units);

@@ -83,8 +83,9 @@ ExportResult AnalyseForExport(Trajectories3D* t, double rate_hz,
     r.warnings.push_back("no world frame (" + r.frame.note +
                          "): exports are in the camera frame, y up");
   } else {
-    w["axes"] = "x walking direction, y up, z right; origin on the floor "
-                "under the first stance ankle";
+    w["axes"] =
+        "x walking direction, y up, z right; origin on the floor "
+        "under the first stance ankle";
     w["stance_frames"] = r.frame.stance_frames;
     w["floor_fit_rms"] = r.frame.floor_rms;
     w["ankle_height"] = options.world.ankle_height;
@@ -98,9 +99,9 @@ ExportResult AnalyseForExport(Trajectories3D* t, double rate_hz,
                               r.frame.world_from_camera(i, 1),
                               r.frame.world_from_camera(i, 2)}));
     }
-    w["translation"] = Json::Numbers(
-        {r.frame.translation.x(), r.frame.translation.y(),
-         r.frame.translation.z()});
+    w["translation"] =
+        Json::Numbers({r.frame.translation.x(), r.frame.translation.y(),
+                       r.frame.translation.z()});
   }
   r.filtered = *t;
   FilterTrajectories(&r.filtered, rate_hz, options.filter, /*camera=*/true);

@@ -61,7 +61,8 @@ double ZeroLagGain(const ButterworthOptions& options, double rate_hz,
   std::complex<double> h = 1.0;
   for (const Biquad& s : DesignButterworthLowPass(options.order / 2,
                                                   options.cutoff_hz, rate_hz)) {
-    h *= (s.b0 + s.b1 * z1 + s.b2 * z1 * z1) / (1.0 + s.a1 * z1 + s.a2 * z1 * z1);
+    h *= (s.b0 + s.b1 * z1 + s.b2 * z1 * z1) /
+         (1.0 + s.a1 * z1 + s.a2 * z1 * z1);
   }
   return std::norm(h);  // |H|^2: forward and backward
 }
@@ -109,15 +110,15 @@ void FilterRun(const std::vector<Biquad>& sections, int pad_wanted,
 
 }  // namespace
 
-std::vector<double> FilterZeroLag(const std::vector<double>& x,
-                                  double rate_hz,
+std::vector<double> FilterZeroLag(const std::vector<double>& x, double rate_hz,
                                   const ButterworthOptions& options) {
   if (!options.enabled) return x;
   options.Check(rate_hz);
   const auto sections =
       DesignButterworthLowPass(options.order / 2, options.cutoff_hz, rate_hz);
   // Padding of a few cutoff periods: the start transient dies out in it.
-  const int pad = static_cast<int>(std::ceil(2.0 * rate_hz / options.cutoff_hz));
+  const int pad =
+      static_cast<int>(std::ceil(2.0 * rate_hz / options.cutoff_hz));
   std::vector<double> y(x.size(), NAN);
   const int n = static_cast<int>(x.size());
   int i = 0;

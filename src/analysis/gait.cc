@@ -20,7 +20,8 @@ void GaitAnalysisOptions::Check() const {
                    "must be in (0, 1)");
   }
   if (cycle_samples < 2) {
-    ThrowBadOption("GaitAnalysisOptions.cycle_samples", cycle_samples, "must be >= 2");
+    ThrowBadOption("GaitAnalysisOptions.cycle_samples", cycle_samples,
+                   "must be >= 2");
   }
 }
 
@@ -65,7 +66,8 @@ std::vector<int> Extrema(const std::vector<double>& s, int sign, int half,
     if (!is_max) continue;
     auto fall = [&](int step) {
       double low = v;
-      for (int k = i + step; k >= 0 && k < n && std::isfinite(s[k]); k += step) {
+      for (int k = i + step; k >= 0 && k < n && std::isfinite(s[k]);
+           k += step) {
         if (sign * s[k] > v) break;
         low = std::min(low, sign * s[k]);
       }
@@ -98,7 +100,8 @@ std::vector<double> ZeniSignal(const Trajectories3D& t, const std::string& leg,
                                const GaitAnalysisOptions& options) {
   std::vector<const JointTrajectory*> waists;
   for (const std::string& l : t.Legs()) {
-    if (const JointTrajectory* w = t.Find(l, options.waist)) waists.push_back(w);
+    if (const JointTrajectory* w = t.Find(l, options.waist))
+      waists.push_back(w);
   }
   const JointTrajectory* ankle = t.Find(leg, options.ankle);
   std::vector<double> s(t.num_frames(), NAN);
@@ -116,7 +119,8 @@ std::vector<double> ZeniSignal(const Trajectories3D& t, const std::string& leg,
       }
     }
     const Eigen::Vector3d& a = WorldAt(ankle, i);
-    if (count == static_cast<int>(waists.size()) && count > 0 && a.allFinite()) {
+    if (count == static_cast<int>(waists.size()) && count > 0 &&
+        a.allFinite()) {
       s[i] = a.x() - sum.x() / count;
     }
   }
@@ -129,7 +133,8 @@ GaitResult AnalyseGait(const Trajectories3D& t, const AnglesResult& angles,
   GaitResult result;
   if (!(rate_hz > 0)) return result;
   const int half = std::max(
-      1, static_cast<int>(std::lround(options.min_event_separation_s * rate_hz)));
+      1,
+      static_cast<int>(std::lround(options.min_event_separation_s * rate_hz)));
   std::vector<double> stride_times, stance, stride_lengths, step_lengths;
   for (const std::string& leg : t.Legs()) {
     const std::vector<double> s = ZeniSignal(t, leg, options);
@@ -165,7 +170,8 @@ GaitResult AnalyseGait(const Trajectories3D& t, const AnglesResult& angles,
       // than the leg's typical stride has a missed one between (a gap).
       if (c.stride_time_s > 1.6 * typical) continue;
       for (int r : offs) {
-        if (r > a && r < b) c.stance_fraction = (t.time_s[r] - t.time_s[a]) / c.stride_time_s;
+        if (r > a && r < b)
+          c.stance_fraction = (t.time_s[r] - t.time_s[a]) / c.stride_time_s;
       }
       const Eigen::Vector3d pa = WorldAt(ankle, a), pb = WorldAt(ankle, b);
       if (pa.allFinite() && pb.allFinite()) {
@@ -175,12 +181,14 @@ GaitResult AnalyseGait(const Trajectories3D& t, const AnglesResult& angles,
         c.knee_flexion_deg =
             Normalise(knee->knee_flexion_deg, a, b, options.cycle_samples);
         bool complete = true;
-        for (double v : c.knee_flexion_deg) complete = complete && std::isfinite(v);
+        for (double v : c.knee_flexion_deg)
+          complete = complete && std::isfinite(v);
         if (complete) curves.push_back(c.knee_flexion_deg);
       }
       stride_times.push_back(c.stride_time_s);
       if (std::isfinite(c.stance_fraction)) stance.push_back(c.stance_fraction);
-      if (std::isfinite(c.stride_length)) stride_lengths.push_back(c.stride_length);
+      if (std::isfinite(c.stride_length))
+        stride_lengths.push_back(c.stride_length);
       result.cycles.push_back(std::move(c));
     }
     // Step length: at each heel strike, how far this ankle is ahead of the
@@ -189,8 +197,10 @@ GaitResult AnalyseGait(const Trajectories3D& t, const AnglesResult& angles,
       if (other == leg) continue;
       const JointTrajectory* other_ankle = t.Find(other, options.ankle);
       for (int r : strikes) {
-        const Eigen::Vector3d p = WorldAt(ankle, r), q = WorldAt(other_ankle, r);
-        if (p.allFinite() && q.allFinite()) step_lengths.push_back(p.x() - q.x());
+        const Eigen::Vector3d p = WorldAt(ankle, r),
+                              q = WorldAt(other_ankle, r);
+        if (p.allFinite() && q.allFinite())
+          step_lengths.push_back(p.x() - q.x());
       }
     }
     curve.cycles = static_cast<int>(curves.size());
@@ -201,8 +211,8 @@ GaitResult AnalyseGait(const Trajectories3D& t, const AnglesResult& angles,
       const double mean = curves.empty() ? NAN : sum / curves.size();
       for (const auto& c : curves) ss += (c[k] - mean) * (c[k] - mean);
       curve.mean_deg.push_back(mean);
-      curve.sd_deg.push_back(curves.size() > 1 ? std::sqrt(ss / (curves.size() - 1))
-                                               : NAN);
+      curve.sd_deg.push_back(
+          curves.size() > 1 ? std::sqrt(ss / (curves.size() - 1)) : NAN);
     }
     result.curves.push_back(std::move(curve));
   }

@@ -29,8 +29,8 @@ void AddHipFlexion(const Trajectories3D& t, AnglesResult* angles,
     leg.hip_flexion_deg.assign(n, NAN);
     if (!w || !k || w->world.size() < n || k->world.size() < n) continue;
     for (size_t i = 0; i < n; ++i) {
-      leg.hip_flexion_deg[i] = HipFlexionDeg(
-          w->world[i], k->world[i], forward, up, options.min_sagittal_fraction);
+      leg.hip_flexion_deg[i] = HipFlexionDeg(w->world[i], k->world[i], forward,
+                                             up, options.min_sagittal_fraction);
     }
   }
 }

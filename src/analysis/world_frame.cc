@@ -11,10 +11,12 @@ namespace coplanar {
 
 void WorldFrameOptions::Check() const {
   if (!(stance_fraction > 0 && stance_fraction < 1)) {
-    ThrowBadOption("WorldFrameOptions.stance_fraction", stance_fraction, "must be in (0, 1)");
+    ThrowBadOption("WorldFrameOptions.stance_fraction", stance_fraction,
+                   "must be in (0, 1)");
   }
   if (!(ankle_height >= 0) || !std::isfinite(ankle_height)) {
-    ThrowBadOption("WorldFrameOptions.ankle_height", ankle_height, "must be >= 0");
+    ThrowBadOption("WorldFrameOptions.ankle_height", ankle_height,
+                   "must be >= 0");
   }
 }
 
@@ -104,7 +106,8 @@ WorldFrame EstimateWorldFrame(const Trajectories3D& t,
   // of earlier ones).
   double progress = 0;
   for (size_t k = 0; k < stance.size(); ++k) {
-    progress += (stance_row[k] - 0.5 * t.num_frames()) * (stance[k] - mean).dot(x);
+    progress +=
+        (stance_row[k] - 0.5 * t.num_frames()) * (stance[k] - mean).dot(x);
   }
   if (progress < 0) x = -x;
   const Eigen::Vector3d z = x.cross(up);
@@ -129,10 +132,12 @@ WorldFrame EstimateWorldFrame(const Trajectories3D& t,
   frame.valid = true;
   // The camera seen from the floor: its centre is the camera origin.
   frame.camera_height = frame.translation.y();
-  const Eigen::Vector3d axis = frame.world_from_camera.col(2);   // optical
+  const Eigen::Vector3d axis = frame.world_from_camera.col(2);  // optical
   const Eigen::Vector3d image_x = frame.world_from_camera.col(0);
-  frame.camera_tilt_deg = std::asin(std::clamp(-axis.y(), -1.0, 1.0)) * 180 / M_PI;
-  frame.camera_roll_deg = std::asin(std::clamp(image_x.y(), -1.0, 1.0)) * 180 / M_PI;
+  frame.camera_tilt_deg =
+      std::asin(std::clamp(-axis.y(), -1.0, 1.0)) * 180 / M_PI;
+  frame.camera_roll_deg =
+      std::asin(std::clamp(image_x.y(), -1.0, 1.0)) * 180 / M_PI;
   return frame;
 }
 

@@ -31,7 +31,7 @@ Camera Camera::FromHorizontalFov(int width, int height, double hfov_deg) {
 namespace {
 
 // Names of OpenCV's coefficients after k3, for error messages.
-const char* const kExtraCoefficientNames[] = {"k4", "k5", "k6", "s1", "s2",
+const char* const kExtraCoefficientNames[] = {"k4", "k5", "k6",    "s1",   "s2",
                                               "s3", "s4", "tau_x", "tau_y"};
 
 // Camera files from OpenCV's calibration sample (`fisheye_model: 1`) or in
@@ -52,8 +52,9 @@ void RefuseOtherDistortionModels(const cv::FileStorage& fs,
   if (!model.empty() && model.isString()) {
     std::string name = model.string();
     for (char& c : name) c = static_cast<char>(std::tolower(c));
-    if (name != "plumb_bob" && name != "radtan" && name != "radial-tangential" &&
-        name != "opencv" && name != "pinhole" && !name.empty()) {
+    if (name != "plumb_bob" && name != "radtan" &&
+        name != "radial-tangential" && name != "opencv" && name != "pinhole" &&
+        !name.empty()) {
       ThrowInputError(path, "'distortion_model' is '" + model.string() +
                                 "': only the standard OpenCV model "
                                 "(plumb_bob: k1 k2 p1 p2 k3) is supported");
@@ -165,7 +166,8 @@ Camera Camera::Load(const std::string& path) {
   } catch (const InputError&) {
     throw;
   } catch (const std::exception&) {
-    ThrowInputError(path, "not a readable OpenCV FileStorage YAML/XML camera file");
+    ThrowInputError(path,
+                    "not a readable OpenCV FileStorage YAML/XML camera file");
   }
 }
 
@@ -206,7 +208,8 @@ bool Camera::HasDistortion() const {
   return false;
 }
 
-Eigen::Vector2d Camera::NormalisedFromPixel(const Eigen::Vector2d& pixel) const {
+Eigen::Vector2d Camera::NormalisedFromPixel(
+    const Eigen::Vector2d& pixel) const {
   if (!HasDistortion()) {
     return {(pixel.x() - cx) / fx, (pixel.y() - cy) / fy};
   }
@@ -231,14 +234,13 @@ std::vector<Eigen::Vector2d> Camera::NormalisedFromPixel(
   cv::Mat dist(1, 5, CV_64F, const_cast<double*>(distortion.data()));
   // More iterations than OpenCV's default 5: strong barrel distortion at the
   // image corners otherwise leaves sub-pixel bias.
-  cv::undistortPoints(src, dst, K, dist, cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT |
-                                           cv::TermCriteria::EPS,
-                                       50, 1e-12));
+  cv::undistortPoints(
+      src, dst, K, dist, cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50,
+                       1e-12));
   for (size_t i = 0; i < pixels.size(); ++i) {
-    out[i] = std::isfinite(pixels[i].x())
-                 ? Eigen::Vector2d(dst[i].x, dst[i].y)
-                 : Eigen::Vector2d(NAN, NAN);
+    out[i] = std::isfinite(pixels[i].x()) ? Eigen::Vector2d(dst[i].x, dst[i].y)
+                                          : Eigen::Vector2d(NAN, NAN);
   }
   return out;
 }

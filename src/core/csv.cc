@@ -2,8 +2,8 @@
 
 #include <cerrno>
 #include <cmath>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 
 #include "coplanar/core/error.h"
@@ -73,15 +73,16 @@ CsvReader::CsvReader(const std::string& path,
     // (found by fuzz/fuzz_tracks_csv).
     if (!columns_.emplace(names[i], i).second) {
       ThrowInputError(path, "line " + std::to_string(line_) + ": column " +
-                                Shown(names[i]) + " appears twice in the header");
+                                Shown(names[i]) +
+                                " appears twice in the header");
     }
   }
   for (const std::string& name : required_columns) {
     if (!columns_.count(name)) {
       std::string clean = header;
       if (!clean.empty() && clean.back() == '\r') clean.pop_back();
-      ThrowInputError(path, "missing column '" + name + "' (header is '" +
-                                clean + "')");
+      ThrowInputError(
+          path, "missing column '" + name + "' (header is '" + clean + "')");
     }
   }
 }

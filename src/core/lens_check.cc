@@ -41,8 +41,8 @@ void CheckDistortionMonotonic(const Camera& camera, const std::string& what) {
     if (radial(r) >= corner) return;
     if (!(slope(r) > 0)) {
       std::ostringstream s;
-      s << "distortion folds back inside the image (k1=" << k1
-        << ", k2=" << k2 << ", k3=" << k3 << "): the radial map peaks at "
+      s << "distortion folds back inside the image (k1=" << k1 << ", k2=" << k2
+        << ", k3=" << k3 << "): the radial map peaks at "
         << std::lround(radial(r) * camera.fx) << " px from the centre, "
         << "before the farthest corner at " << std::lround(corner * camera.fx)
         << " px; not a lens model that undistorts uniquely";

@@ -123,7 +123,8 @@ MarkerSet MarkerSet::Load(const std::string& path) {
   } catch (const InputError&) {
     throw;
   } catch (const std::exception&) {
-    ThrowInputError(path, "not a readable OpenCV FileStorage YAML marker-set file");
+    ThrowInputError(path,
+                    "not a readable OpenCV FileStorage YAML marker-set file");
   }
 }
 
@@ -132,15 +133,21 @@ void MarkerSet::Save(const std::string& path) const {
   // error: a full disk would leave an empty file).
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "min_radius_px" << min_radius_px << "max_radius_px" << max_radius_px;
-  fs << "legs" << "[";
+  fs << "legs"
+     << "[";
   for (const LegMarkers& leg : legs) {
-    fs << "{" << "name" << leg.name << "joints" << "[";
+    fs << "{"
+       << "name" << leg.name << "joints"
+       << "[";
     for (const auto& j : leg.joints) fs << j;
-    fs << "]" << "hsv" << "[:" << leg.colour.hue_min << leg.colour.hue_max
+    fs << "]"
+       << "hsv"
+       << "[:" << leg.colour.hue_min << leg.colour.hue_max
        << leg.colour.saturation_min << leg.colour.saturation_max
        << leg.colour.value_min << leg.colour.value_max << "]";
-    fs << "paint_bgr" << "[:" << leg.paint_b << leg.paint_g << leg.paint_r
-       << "]" << "}";
+    fs << "paint_bgr"
+       << "[:" << leg.paint_b << leg.paint_g << leg.paint_r << "]"
+       << "}";
   }
   fs << "]";
   WriteTextFile(path, fs.releaseAndGetString());
@@ -151,9 +158,11 @@ void MarkerSet::Check(const std::string& what) const {
   // Radii finite and within a frame (16384 px, the largest video size).
   if (!(min_radius_px > 0) || !(max_radius_px >= min_radius_px) ||
       !(max_radius_px <= 16384)) {
-    ThrowInputError(what, "need 0 < min_radius_px <= max_radius_px <= 16384 "
-                          "(got " + CsvNumber(min_radius_px) + ", " +
-                          CsvNumber(max_radius_px, 6) + ")");
+    ThrowInputError(what,
+                    "need 0 < min_radius_px <= max_radius_px <= 16384 "
+                    "(got " +
+                        CsvNumber(min_radius_px) + ", " +
+                        CsvNumber(max_radius_px, 6) + ")");
   }
   std::set<std::string> names;
   for (const LegMarkers& leg : legs) {
@@ -166,17 +175,18 @@ void MarkerSet::Check(const std::string& what) const {
     }
     std::set<std::string> joints;
     for (const std::string& j : leg.joints) {
-      if (j.empty()) ThrowInputError(what, "leg '" + leg.name + "': a joint has no name");
+      if (j.empty())
+        ThrowInputError(what, "leg '" + leg.name + "': a joint has no name");
       if (!joints.insert(j).second) {
-        ThrowInputError(what,
-                        "leg '" + leg.name + "' has two joints named '" + j + "'");
+        ThrowInputError(
+            what, "leg '" + leg.name + "' has two joints named '" + j + "'");
       }
     }
     const HsvRange& c = leg.colour;
-    if (c.hue_min < 0 || c.hue_min > 180 || c.hue_max < 0 ||
-        c.hue_max > 180 || c.saturation_min < 0 ||
-        c.saturation_max > 255 || c.value_min < 0 || c.value_max > 255 ||
-        c.saturation_min > c.saturation_max || c.value_min > c.value_max) {
+    if (c.hue_min < 0 || c.hue_min > 180 || c.hue_max < 0 || c.hue_max > 180 ||
+        c.saturation_min < 0 || c.saturation_max > 255 || c.value_min < 0 ||
+        c.value_max > 255 || c.saturation_min > c.saturation_max ||
+        c.value_min > c.value_max) {
       ThrowInputError(what, "leg '" + leg.name + "': HSV range out of bounds");
     }
   }

@@ -31,8 +31,8 @@ std::string ErrnoText(int error) {
 
 // fsync of a file or folder (a folder's fsync makes renames in it durable).
 void SyncPath(const std::string& path, bool folder) {
-  const int fd = ::open(path.c_str(), (folder ? O_DIRECTORY : 0) | O_RDONLY |
-                                          O_CLOEXEC);
+  const int fd =
+      ::open(path.c_str(), (folder ? O_DIRECTORY : 0) | O_RDONLY | O_CLOEXEC);
   if (fd < 0) ThrowInputError(path, "cannot open to sync: " + ErrnoText(errno));
   const int r = ::fsync(fd);
   const int error = errno;
@@ -128,8 +128,8 @@ OutputDir::OutputDir(const std::string& dir,
   parent_ = path.parent_path().string();
   const std::string name = path.filename().string();
   const std::string pid = std::to_string(::getpid());
-  staging_ = (fs::path(parent_) / ("." + name + ".coplanar-staging-" + pid))
-                 .string();
+  staging_ =
+      (fs::path(parent_) / ("." + name + ".coplanar-staging-" + pid)).string();
   aside_ = (fs::path(parent_) / ("." + name + ".coplanar-old-" + pid)).string();
   lock_path_ = (fs::path(parent_) / ("." + name + ".coplanar-lock")).string();
 
@@ -191,8 +191,8 @@ OutputDir::OutputDir(const std::string& dir,
 
 void OutputDir::Lock() {
   for (int attempt = 0;; ++attempt) {
-    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC,
-                          0644);
+    const int fd =
+        ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {
       ThrowInputError(dir_, "output folder is not writable (cannot create " +
                                 lock_path_ + ": " + ErrnoText(errno) + ")");
@@ -202,7 +202,8 @@ void OutputDir::Lock() {
       const ssize_t n = ::pread(fd, pid, sizeof(pid) - 1, 0);
       ::close(fd);
       std::string holder = n > 0 ? std::string(pid, n) : "";
-      while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) {
+      while (!holder.empty() &&
+             (holder.back() == '\n' || holder.back() == ' ')) {
         holder.pop_back();
       }
       const std::string who = holder.empty() ? "" : " (pid " + holder + ")";
@@ -316,8 +317,8 @@ void OutputDir::Commit() {
     }
     fs::rename(dir_, aside_, ec);
     if (ec) {
-      ThrowInputError(dir_, "cannot move the previous result aside: " +
-                                ec.message());
+      ThrowInputError(dir_,
+                      "cannot move the previous result aside: " + ec.message());
     }
   }
   if (g_fail_next_swap) {
@@ -329,23 +330,25 @@ void OutputDir::Commit() {
   if (ec) {
     std::error_code back;
     if (had_old) fs::rename(aside_, dir_, back);
-    ThrowInputError(dir_, "cannot move the new result in: " + ec.message() +
-                              (had_old && !back
-                                   ? " (the previous result is back in place)"
-                                   : ""));
+    ThrowInputError(
+        dir_, "cannot move the new result in: " + ec.message() +
+                  (had_old && !back ? " (the previous result is back in place)"
+                                    : ""));
   }
   committed_ = true;
   SyncPath(parent_, true);
   if (had_old) {
     fs::remove_all(aside_, ec);
-    if (ec) Warn(aside_ + ": cannot remove the previous result: " + ec.message());
+    if (ec)
+      Warn(aside_ + ": cannot remove the previous result: " + ec.message());
   }
 }
 
 OutputFile::OutputFile(const std::string& path) : path_(path) {
   errno = 0;
   open(path, std::ios::out | std::ios::trunc | std::ios::binary);
-  if (!is_open()) ThrowInputError(path, "cannot write file: " + ErrnoText(errno));
+  if (!is_open())
+    ThrowInputError(path, "cannot write file: " + ErrnoText(errno));
 }
 
 void OutputFile::Close() {

@@ -53,9 +53,9 @@ void Progress::Finish() {
   if (finished_) return;
   finished_ = true;
   if (g_quiet || !printed_) return;
-  const double elapsed = std::chrono::duration<double>(
-                             std::chrono::steady_clock::now() - start_)
-                             .count();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_)
+          .count();
   std::fprintf(stderr, "%s%s: %ld frames in %.1f s (%.1f frames/s)\n",
                ::isatty(STDERR_FILENO) ? "\r" : "", stage_.c_str(), done_,
                elapsed, elapsed > 0 ? done_ / elapsed : 0.0);

@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/core/tracks.h"
 
 #include <cmath>
@@ -9,6 +8,7 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 
@@ -147,7 +147,8 @@ Tracks2D ReadTracksCsv(const std::string& path, double fps) {
 
 void RoundAsWritten(Tracks2D* tracks) {
   auto round = [](double& value) {
-    if (std::isfinite(value)) value = std::strtod(CsvNumber(value).c_str(), nullptr);
+    if (std::isfinite(value))
+      value = std::strtod(CsvNumber(value).c_str(), nullptr);
   };
   for (double& t : tracks->time_s) round(t);
   for (MarkerTrack& m : tracks->markers) {
@@ -165,9 +166,9 @@ void WriteTracksCsv(const std::string& path, const Tracks2D& tracks) {
   for (int i = 0; i < tracks.num_frames(); ++i) {
     for (const MarkerTrack& m : tracks.markers) {
       out << tracks.frame[i] << ',' << CsvNumber(tracks.time_s[i]) << ','
-          << m.leg << ',' << m.joint << ',' << CsvNumber(m.pixel[i].x())
-          << ',' << CsvNumber(m.pixel[i].y()) << ',' << ToString(m.status[i])
-          << ',' << CsvNumber(m.Sd(i)) << '\n';
+          << m.leg << ',' << m.joint << ',' << CsvNumber(m.pixel[i].x()) << ','
+          << CsvNumber(m.pixel[i].y()) << ',' << ToString(m.status[i]) << ','
+          << CsvNumber(m.Sd(i)) << '\n';
     }
   }
   out.Close();

@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/core/trajectories.h"
 
 #include <cmath>
@@ -7,6 +6,7 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 
@@ -67,10 +67,10 @@ void WriteTrajectoriesCsv(const std::string& path, const Trajectories3D& t) {
   for (int i = 0; i < t.num_frames(); ++i) {
     for (const auto& j : t.joints) {
       const Eigen::Vector3d& p = j.camera[i];
-      out << t.frame[i] << ',' << CsvNumber(t.time_s[i]) << ',' << j.leg
-          << ',' << j.joint << ',' << CsvNumber(p.x()) << ','
-          << CsvNumber(p.y()) << ',' << CsvNumber(p.z()) << ','
-          << j.window[i] << ',' << ToString(j.source[i]);
+      out << t.frame[i] << ',' << CsvNumber(t.time_s[i]) << ',' << j.leg << ','
+          << j.joint << ',' << CsvNumber(p.x()) << ',' << CsvNumber(p.y())
+          << ',' << CsvNumber(p.z()) << ',' << j.window[i] << ','
+          << ToString(j.source[i]);
       const Eigen::Vector3d& w = j.world.empty() ? none : j.world[i];
       out << ',' << CsvNumber(w.x()) << ',' << CsvNumber(w.y()) << ','
           << CsvNumber(w.z()) << ','

@@ -43,8 +43,8 @@ void CheckSingleYamlDocument(const std::string& path) {
     }
     if (line.compare(0, 3, "---") == 0) {
       if (content_began || document_started) {
-        ThrowInputError(path, "a second YAML document" + where +
-                                  ": one document per file");
+        ThrowInputError(
+            path, "a second YAML document" + where + ": one document per file");
       }
       if (line.find_first_not_of(" \t\r", 3) != std::string::npos) {
         ThrowInputError(path, "text after '---'" + where +

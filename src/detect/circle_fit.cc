@@ -69,10 +69,10 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
   const int n = static_cast<int>(points.size());
   if (n < 6) return fit;
   const bool prior = prior_radius > 0;
-  const double lo = prior ? prior_radius * (1 - options.radius_gate_fraction)
-                          : min_radius;
-  const double hi = prior ? prior_radius * (1 + options.radius_gate_fraction)
-                          : max_radius;
+  const double lo =
+      prior ? prior_radius * (1 - options.radius_gate_fraction) : min_radius;
+  const double hi =
+      prior ? prior_radius * (1 + options.radius_gate_fraction) : max_radius;
   // RANSAC: the hypothesis with the most inliers (ties: the smaller sum of
   // residuals).
   std::mt19937_64 rng(options.seed);
@@ -118,8 +118,9 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
       const double e = dist - x[2];
       if (std::abs(e) > 2 * options.inlier_px) continue;
       inliers.push_back(i);
-      const double w =
-          std::abs(e) <= options.huber_px ? 1.0 : options.huber_px / std::abs(e);
+      const double w = std::abs(e) <= options.huber_px
+                           ? 1.0
+                           : options.huber_px / std::abs(e);
       const Eigen::Vector3d jac(-d.x() / dist, -d.y() / dist, -1.0);
       jtj += w * jac * jac.transpose();
       jte += w * jac * e;
@@ -147,8 +148,8 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
                               wsum > 0 ? ss / wsum : 0.0);
   Eigen::Matrix3d normal = jtj;
   if (prior) {
-    normal(2, 2) -= options.min_edge_sd_px * options.min_edge_sd_px /
-                    (prior_sd * prior_sd);
+    normal(2, 2) -=
+        options.min_edge_sd_px * options.min_edge_sd_px / (prior_sd * prior_sd);
     normal(2, 2) += var / (prior_sd * prior_sd);
   }
   const Eigen::Matrix3d cov = 2.0 * var * normal.inverse();

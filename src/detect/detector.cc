@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <sstream>
-
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "coplanar/core/error.h"
 #include "coplanar/detect/circle_fit.h"
@@ -68,11 +67,11 @@ inline int SectorOf(double dx, double dy) {
 // Distance of folded (ax, ay) to the nearer of the two rays bounding its
 // bin q (at 22.5 q and 22.5 (q + 1) deg).
 inline double BoundaryDistance(double ax, double ay) {
-  const double d0 = ay;                                    // 0 deg
+  const double d0 = ay;                                   // 0 deg
   const double d1 = std::abs(ax * kSin22 - ay * kCos22);  // 22.5 deg
-  const double d2 = std::abs(ax - ay) * kCos45;            // 45 deg
+  const double d2 = std::abs(ax - ay) * kCos45;           // 45 deg
   const double d3 = std::abs(ax * kCos22 - ay * kSin22);  // 67.5 deg
-  const double d4 = ax;                                    // 90 deg
+  const double d4 = ax;                                   // 90 deg
   return std::min(std::min(std::min(d0, d1), std::min(d2, d3)), d4);
 }
 
@@ -88,8 +87,8 @@ double PositionSd(double weight_noise, double free_moment, double m0,
   // gradient, ringing -- that moves the centroid less; taken as
   // independent noise, the sd is about right: sd_px against the errors of
   // the track_video_test clips.)
-  const double noise = weight_noise *
-                       std::sqrt(std::max(0.0, 0.5 * free_moment)) / m0;
+  const double noise =
+      weight_noise * std::sqrt(std::max(0.0, 0.5 * free_moment)) / m0;
   // What noise does not explain: the edge's quantisation and the codec's
   // chroma rounding, about kEdgeNoisePx of edge displacement per pixel of
   // outline, independent along its 2 pi r pixels: sd = e / sqrt(pi r)
@@ -100,8 +99,8 @@ double PositionSd(double weight_noise, double free_moment, double m0,
   return std::sqrt(noise * noise + edge * edge);
 }
 
-double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
-                   double cx, double cy, double m0, double radius) {
+double EdgeDeficit(const std::vector<std::array<double, 3>>& samples, double cx,
+                   double cy, double m0, double radius) {
   if (!(m0 > 0) || !(radius > 0)) return 0.0;
   // Weight per angular sector around the centroid. A pixel within 0.75 px
   // of a sector boundary is split into 4x4 sub-pixels: whole-pixel binning
@@ -231,8 +230,8 @@ struct MarkerDetector::Impl {
   // Circle of the blob's visible outline: the contour of its weights
   // (samples x, y, w in a width x height box) at the half-coverage level.
   OutlineFit FitOutline(const std::vector<std::array<double, 3>>& samples,
-                        int width, int height, double ox, double oy,
-                        double m0, double prior_radius) const;
+                        int width, int height, double ox, double oy, double m0,
+                        double prior_radius) const;
 };
 
 MarkerDetector::MarkerDetector(const MarkerSet& markers,
@@ -246,10 +245,10 @@ MarkerDetector::MarkerDetector(const MarkerSet& markers,
   Impl& m = *impl_;
   m.markers = markers;
   m.options = options;
-  m.step = options.coarse_step > 0
-               ? options.coarse_step
-               : std::clamp(static_cast<int>(0.7 * markers.min_radius_px), 1,
-                            4);
+  m.step =
+      options.coarse_step > 0
+          ? options.coarse_step
+          : std::clamp(static_cast<int>(0.7 * markers.min_radius_px), 1, 4);
   m.min_area = options.min_area_fraction * M_PI * markers.min_radius_px *
                markers.min_radius_px;
   m.max_area = options.max_area_fraction * M_PI * markers.max_radius_px *
@@ -263,8 +262,8 @@ MarkerDetector::MarkerDetector(const MarkerSet& markers,
       for (int ri = 0; ri < (1 << kLutBits); ++ri) {
         std::uint8_t bits = 0;
         for (int k = 0; k < 9; ++k) {
-          const int b = (bi << kLutShift) +
-                        (k == 8 ? width / 2 : (k & 1) * (width - 1));
+          const int b =
+              (bi << kLutShift) + (k == 8 ? width / 2 : (k & 1) * (width - 1));
           const int g = (gi << kLutShift) +
                         (k == 8 ? width / 2 : ((k >> 1) & 1) * (width - 1));
           const int r = (ri << kLutShift) +
@@ -446,7 +445,8 @@ OutlineFit MarkerDetector::Impl::FitOutline(
   // The outline's circle finds the disc; the disc model fitted to every
   // weight of the box measures it (see disc_fit.h).
   const DiscFit model =
-      FitDisc(weight, width, height, static_cast<int>(ox), static_cast<int>(oy), f, fit.centre, fit.radius, prior_radius);
+      FitDisc(weight, width, height, static_cast<int>(ox), static_cast<int>(oy),
+              f, fit.centre, fit.radius, prior_radius);
   if (model.ok && (model.centre - fit.centre).norm() < 0.5 * fit.radius) {
     out.pixel = model.centre + Eigen::Vector2d(ox, oy);
     out.radius_px = model.area_radius;
@@ -486,8 +486,8 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
         q[x] = range.Contains(h, s, v) ? 255 : 0;
       }
     }
-    n = cv::connectedComponentsWithStats(mask, labels, comp_stats, centroids,
-                                         8, CV_32S);
+    n = cv::connectedComponentsWithStats(mask, labels, comp_stats, centroids, 8,
+                                         CV_32S);
     // A blob that touches a side of the ROI that is not the image border
     // may continue outside it: grow the ROI and look again.
     bool grow = false;
@@ -532,10 +532,9 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
       continue;
     }
     // Region for the weights: the blob's box grown by the blur reach.
-    const cv::Rect local =
-        cv::Rect(box.x - roi.x - dil, box.y - roi.y - dil, box.width + 2 * dil,
-                 box.height + 2 * dil) &
-        cv::Rect(0, 0, roi.width, roi.height);
+    const cv::Rect local = cv::Rect(box.x - roi.x - dil, box.y - roi.y - dil,
+                                    box.width + 2 * dil, box.height + 2 * dil) &
+                           cv::Rect(0, 0, roi.width, roi.height);
     cv::Mat own = (labels(local) == c);
     cv::Mat region;
     if (options.weighting == CentroidWeighting::kIntensity) {
@@ -614,8 +613,7 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     }
     if (m0 <= 0) continue;
     const double cx = m1x / m0, cy = m1y / m0;
-    double mu20 = 0, mu02 = 0, mu11 = 0, mu30 = 0, mu21 = 0, mu12 = 0,
-           mu03 = 0;
+    double mu20 = 0, mu02 = 0, mu11 = 0, mu30 = 0, mu21 = 0, mu12 = 0, mu03 = 0;
     for (const auto& s : samples) {
       const double dx = s[0] - cx, dy = s[1] - cy, w = s[2];
       mu20 += w * dx * dx;
@@ -727,8 +725,9 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
           e.partial || d.partial
               ? std::max(0.5, 0.5 * std::min(e.radius_px, d.radius_px))
               : 0.5;
-      duplicate = duplicate || (e.leg == leg && (e.pixel - d.pixel).squaredNorm() <
-                                                    near * near);
+      duplicate =
+          duplicate ||
+          (e.leg == leg && (e.pixel - d.pixel).squaredNorm() < near * near);
     }
     if (!duplicate) out->push_back(d);
   }
@@ -778,10 +777,11 @@ std::vector<Detection> DetectMarkers(const cv::Mat& bgr,
   key << '|' << options.coarse_step << ' ' << options.min_area_fraction << ' '
       << options.max_area_fraction << ' ' << options.min_circularity << ' '
       << options.max_asymmetry << ' ' << options.max_edge_deficit_px << ' '
-      << static_cast<int>(options.weighting) << ' ' << options.hue_margin << ' ' << options.weight_floor << ' '
-      << options.reject_border << ' ' << options.refine_margin_px << ' '
-      << options.fit_partial << ' ' << options.min_visible_arc_deg << ' '
-      << options.fit_edge_deficit_px << ' ' << options.max_partial_cover << ' '
+      << static_cast<int>(options.weighting) << ' ' << options.hue_margin << ' '
+      << options.weight_floor << ' ' << options.reject_border << ' '
+      << options.refine_margin_px << ' ' << options.fit_partial << ' '
+      << options.min_visible_arc_deg << ' ' << options.fit_edge_deficit_px
+      << ' ' << options.max_partial_cover << ' '
       << options.max_partial_sd_fraction;
   if (!cached || cached_key != key.str()) {
     cached = std::make_unique<MarkerDetector>(markers, options);

@@ -38,8 +38,8 @@ double WeightOf(double coverage, double floor, double* slope) {
 // Whether the weights come in identical runs of 2 along x (dx = 1) or y
 // (dy = 1) at even image coordinates: chroma decoded at half resolution
 // (4:2:0 / 4:2:2) and upsampled by repetition.
-bool Subsampled(const std::vector<float>& weight, int width, int height,
-                int ox, int oy, int dx, int dy) {
+bool Subsampled(const std::vector<float>& weight, int width, int height, int ox,
+                int oy, int dx, int dy) {
   int same = 0, differ = 0;
   for (int y = 0; y + dy < height; ++y) {
     if (dy && ((y + oy) & 1)) continue;
@@ -72,9 +72,9 @@ double DiscWeightArea(double radius, double blur_px, double floor) {
 }
 
 DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
-                int origin_x, int origin_y, double floor, const Eigen::Vector2d& init_centre,
-                double init_radius, double prior_area_radius,
-                const DiscFitOptions& options) {
+                int origin_x, int origin_y, double floor,
+                const Eigen::Vector2d& init_centre, double init_radius,
+                double prior_area_radius, const DiscFitOptions& options) {
   DiscFit fit;
   if (!(init_radius > 0) || width < 3 || height < 3) return fit;
   Eigen::Vector4d x(init_centre.x(), init_centre.y(), init_radius,
@@ -85,8 +85,10 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
   double noise2 = 0;
   double observed = 0;
   for (float w : weight) observed += w;
-  const int bx = Subsampled(weight, width, height, origin_x, origin_y, 1, 0) ? 2 : 1;
-  const int by = Subsampled(weight, width, height, origin_x, origin_y, 0, 1) ? 2 : 1;
+  const int bx =
+      Subsampled(weight, width, height, origin_x, origin_y, 1, 0) ? 2 : 1;
+  const int by =
+      Subsampled(weight, width, height, origin_x, origin_y, 0, 1) ? 2 : 1;
   auto area_radius = [&](double r, double s) {
     return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
   };
@@ -123,7 +125,8 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
             weight[size_t(std::max(0, py)) * width + std::max(0, px)] -
             predicted;
         // Residual r = observed - predicted: dr/dparam = -dpred/dparam.
-        const Eigen::Vector4d jac = -k * slope * Eigen::Vector4d(dcx, dcy, dr, ds);
+        const Eigen::Vector4d jac =
+            -k * slope * Eigen::Vector4d(dcx, dcy, dr, ds);
         double w;
         if (r >= 0) {
           w = r <= options.colour_huber ? 1.0 : options.colour_huber / r;

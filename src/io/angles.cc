@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/io/angles.h"
 
 #include <Eigen/Geometry>
@@ -8,6 +7,7 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 

@@ -82,9 +82,11 @@ void WriteBvh(const std::string& path, const Trajectories3D& t,
     if (!leg.waist || !leg.knee || !leg.ankle) continue;
     leg.thigh = MeanLength(leg.waist, leg.knee, n);
     leg.shank = MeanLength(leg.knee, leg.ankle, n);
-    if (std::isfinite(leg.thigh) && std::isfinite(leg.shank)) legs.push_back(leg);
+    if (std::isfinite(leg.thigh) && std::isfinite(leg.shank))
+      legs.push_back(leg);
   }
-  if (legs.empty()) ThrowInputError(path, "no leg with all three joints to write");
+  if (legs.empty())
+    ThrowInputError(path, "no leg with all three joints to write");
   OutputFile out(path);
   out << "HIERARCHY\nROOT Pelvis\n{\n  OFFSET 0 0 0\n"
          "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
@@ -103,8 +105,8 @@ void WriteBvh(const std::string& path, const Trajectories3D& t,
         << Num(options.foot_per_shank * leg.shank) << " 0 0\n        }\n"
         << "      }\n    }\n  }\n";
   }
-  out << "}\nMOTION\nFrames: " << n << "\nFrame Time: "
-      << Num(options.frame_time_s) << "\n";
+  out << "}\nMOTION\nFrames: " << n
+      << "\nFrame Time: " << Num(options.frame_time_s) << "\n";
   // A frame is usable for a leg when its three joints are finite; others
   // take the nearest usable frame's pose.
   auto usable = [&](const Leg& leg, int i) {

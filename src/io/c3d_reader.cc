@@ -96,10 +96,10 @@ class C3dBytes {
 };
 
 struct Parameter {
-  int type = 0;            // -1 char, 1 byte, 2 int16, 4 float
-  std::vector<int> dims;   // first dimension varies fastest
-  size_t data = 0;         // byte offset of the values
-  size_t Count() const {   // elements (a scalar has no dimensions)
+  int type = 0;           // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dims;  // first dimension varies fastest
+  size_t data = 0;        // byte offset of the values
+  size_t Count() const {  // elements (a scalar has no dimensions)
     size_t n = 1;
     for (int d : dims) n *= static_cast<size_t>(d);
     return n;
@@ -256,10 +256,12 @@ C3dFile ReadC3dFile(const std::string& path) {
   const float header_rate = c3d.F32(20);
 
   const size_t param_blocks = std::max<size_t>(1, c3d.U8(param_start + 2));
-  const Parameters params(c3d, param_start, param_start + kBlock * param_blocks);
+  const Parameters params(c3d, param_start,
+                          param_start + kBlock * param_blocks);
 
   const double used = params.Number("POINT:USED", 0, /*unsigned16=*/true);
-  const int points = std::isfinite(used) ? static_cast<int>(used) : header_points;
+  const int points =
+      std::isfinite(used) ? static_cast<int>(used) : header_points;
   if (points != header_points) {
     Warn(path + ": header says " + std::to_string(header_points) +
          " points, POINT:USED " + std::to_string(points) +
@@ -293,10 +295,9 @@ C3dFile ReadC3dFile(const std::string& path) {
     frames = static_cast<long>(param_frames);
   }
   if (frames < 0) {
-    ThrowInputError(path, "C3D header's last frame " +
-                              std::to_string(last_frame) +
-                              " is before its first " +
-                              std::to_string(file.first_frame));
+    ThrowInputError(
+        path, "C3D header's last frame " + std::to_string(last_frame) +
+                  " is before its first " + std::to_string(file.first_frame));
   }
   const double start_param = params.Number("POINT:DATA_START", 0, true);
   const long start_block = std::isfinite(start_param) && start_param >= 1

@@ -17,8 +17,8 @@ namespace {
 
 constexpr size_t kBlock = 512;
 constexpr int kIntel = 84;
-constexpr int kMaxLabel = 255;      // a dimension is one byte
-constexpr int kMaxPerArray = 255;   // more strings continue in KEY2, KEY3 ...
+constexpr int kMaxLabel = 255;     // a dimension is one byte
+constexpr int kMaxPerArray = 255;  // more strings continue in KEY2, KEY3 ...
 // POINT:SCALE < 0 says "floats"; its size scales the residual (unit/word).
 constexpr float kFloatScale = -1.0f;
 constexpr int kMaxGap = 0;  // header word 6: we interpolate nothing
@@ -150,7 +150,8 @@ class ParameterWriter {
     last_offset_ = bytes_.size();
     // From this word to the next record: itself, the body, the description.
     const size_t next = 2 + body.size() + 1 + what.size();
-    if (next > 32767) ThrowInputError(path_, "C3D parameter " + name + " too large");
+    if (next > 32767)
+      ThrowInputError(path_, "C3D parameter " + name + " too large");
     PutI16(&bytes_, static_cast<int>(next));
     bytes_ += body;
     PutU8(&bytes_, static_cast<int>(what.size()));
@@ -283,8 +284,8 @@ void WriteC3dFile(const std::string& path, const C3dFile& c3d) {
     data_bytes += frame_bytes.size();
   }
   // Pad the data to whole blocks (at least one, so DATA_START exists).
-  const size_t padded = std::max<size_t>(
-      kBlock, (data_bytes + kBlock - 1) / kBlock * kBlock);
+  const size_t padded =
+      std::max<size_t>(kBlock, (data_bytes + kBlock - 1) / kBlock * kBlock);
   const std::string pad(padded - data_bytes, '\0');
   out.write(pad.data(), pad.size());
   out.Close();

@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/io/json.h"
 
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <stdexcept>
 
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 #include "coplanar/core/utf8.h"
 
 namespace coplanar {
@@ -62,7 +62,6 @@ size_t Json::size() const {
   if (type_ == Type::kObject) return members_.size();
   return 0;
 }
-
 
 std::string JsonQuote(const std::string& text) {
   std::string out = "\"";

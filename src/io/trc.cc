@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/io/trc.h"
 
 #include <cctype>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 
 namespace coplanar {
 
@@ -59,9 +59,10 @@ std::string TrcUnit(const std::string& unit, TrcUnits units) {
 Eigen::Vector3d TrcPoint(const JointTrajectory& j, size_t row,
                          const std::string& unit, const TrcOptions& options) {
   const bool world = options.axes == TrcAxes::kWorld;
-  const Eigen::Vector3d p = !world               ? j.camera[row]
-                            : j.world.size() > row ? j.world[row]
-                                                   : Eigen::Vector3d::Constant(NAN);
+  const Eigen::Vector3d p = !world ? j.camera[row]
+                            : j.world.size() > row
+                                ? j.world[row]
+                                : Eigen::Vector3d::Constant(NAN);
   if (!p.allFinite()) return Eigen::Vector3d::Constant(NAN);
   const double scale =
       unit == "m" && options.units == TrcUnits::kMillimetres ? 1000.0 : 1.0;
@@ -193,8 +194,7 @@ TrcFile ReadTrcFile(const std::string& path) {
     if (key == "OrigDataStartFrame") {
       trc.orig_data_start_frame = integer(v);
     }
-    if (key == "OrigNumFrames")
-      trc.orig_num_frames = integer(v);
+    if (key == "OrigNumFrames") trc.orig_num_frames = integer(v);
   }
   auto header = next();
   if (header.size() < 2 || Trim(header[0]) != "Frame#") fail("no Frame# line");

@@ -74,7 +74,8 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
     auto inverted = [&](int i, int k, bool detected_pair = true) {
       if (detected_pair && i == n - 2 && k == n - 1) return false;
       const double length = (m[i].pixel - m[k].pixel).norm();
-      return m[k].pixel.y() < m[i].pixel.y() - options_.order_tolerance * length;
+      return m[k].pixel.y() <
+             m[i].pixel.y() - options_.order_tolerance * length;
     };
     // Predicted joints out of order with a neighbour are dropped.
     int dropped = 0;
@@ -111,7 +112,8 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
       int count = 0;
       for (const Link& link : LegLinks(leg)) {
         if (!detected(link.upper) || !detected(link.lower)) continue;
-        const double length = (m[link.upper].pixel - m[link.lower].pixel).norm();
+        const double length =
+            (m[link.upper].pixel - m[link.lower].pixel).norm();
         lmin = std::min(lmin, length);
         lmax = std::max(lmax, length);
         ++count;
@@ -144,8 +146,8 @@ void Labeller::Label(int row, const TrackerFrame& frame, Tracks2D* tracks) {
                               ? Eigen::Vector2d(NAN, NAN)
                               : m[j].pixel;
       track->status[row] = m[j].status;
-      track->SetSd(row, m[j].status == MarkerStatus::kDetected ? m[j].sd_px
-                                                               : NAN);
+      track->SetSd(row,
+                   m[j].status == MarkerStatus::kDetected ? m[j].sd_px : NAN);
     }
   }
 }

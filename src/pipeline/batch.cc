@@ -148,7 +148,8 @@ BatchRow RowOf(const std::string& out, const BatchClip& clip) {
     return row;
   }
   row.status = "done";
-  if (!state.exists) row.exit_code = 0;  // done by another means (a run by hand)
+  if (!state.exists)
+    row.exit_code = 0;  // done by another means (a run by hand)
   try {
     const Json summary = Json::Parse(ReadWhole(SummaryPath(out, clip.name)));
     if (const Json* input = summary.Get("input")) {
@@ -164,7 +165,8 @@ BatchRow RowOf(const std::string& out, const BatchClip& clip) {
         const Json* rms = leg.Get("median_rms_px");
         if (frames && done && frames->number() > 0) {
           const double pct = 100.0 * done->number() / frames->number();
-          if (!(pct >= row.min_leg_coverage_pct)) row.min_leg_coverage_pct = pct;
+          if (!(pct >= row.min_leg_coverage_pct))
+            row.min_leg_coverage_pct = pct;
         }
         if (rms && rms->type() == Json::Type::kNumber &&
             !(rms->number() <= row.max_leg_median_rms_px)) {
@@ -229,19 +231,24 @@ std::vector<BatchRow> RewriteCsv(const BatchOptions& options,
                                  const std::string& csv_path) {
   BatchLock lock(options.out_dir);
   std::vector<BatchRow> rows;
-  for (const BatchClip& clip : clips) rows.push_back(RowOf(options.out_dir, clip));
+  for (const BatchClip& clip : clips)
+    rows.push_back(RowOf(options.out_dir, clip));
   WriteBatchCsv(csv_path, rows);
   return rows;
 }
 
 std::vector<std::string> RunArguments(const BatchOptions& options,
                                       const BatchClip& clip) {
-  std::vector<std::string> args = {options.coplanar_exe, "run", clip.video,
-                                   "--out",
-                                   (fs::path(options.out_dir) / clip.name).string(),
-                                   "--quiet"};
+  std::vector<std::string> args = {
+      options.coplanar_exe,
+      "run",
+      clip.video,
+      "--out",
+      (fs::path(options.out_dir) / clip.name).string(),
+      "--quiet"};
   args.insert(args.end(), options.run_args.begin(), options.run_args.end());
-  const std::string camera = clip.camera.empty() ? options.camera_path : clip.camera;
+  const std::string camera =
+      clip.camera.empty() ? options.camera_path : clip.camera;
   if (!camera.empty()) {
     args.push_back("--camera");
     args.push_back(camera);
@@ -261,15 +268,16 @@ pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  for (const std::string& a : args)
+    argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = -1;
-  const int rc =
-      posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, args[0].c_str(), &actions, nullptr,
+                             argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
-    throw std::runtime_error(args[0] + ": cannot start (" +
-                             std::strerror(rc) + ")");
+    throw std::runtime_error(args[0] + ": cannot start (" + std::strerror(rc) +
+                             ")");
   }
   return pid;
 }
@@ -283,9 +291,10 @@ void BatchOptions::Check() const {
   if (out_dir.empty()) throw InputError("--out is required");
   if (jobs < 1 || jobs > kMaxJobs) ThrowBadOption("-j", jobs, "must be 1..256");
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count) {
-    ThrowBadOption("--shard", std::to_string(shard_index) + "/" +
-                                  std::to_string(shard_count),
-                   "must be I/N with 0 <= I < N");
+    ThrowBadOption(
+        "--shard",
+        std::to_string(shard_index) + "/" + std::to_string(shard_count),
+        "must be I/N with 0 <= I < N");
   }
 }
 
@@ -356,12 +365,14 @@ std::vector<BatchClip> ReadBatchClips(const std::vector<std::string>& inputs) {
     const fs::path video(clip.video);
     std::string base = video.stem().string();
     const std::string folder = video.parent_path().filename().string();
-    if (folders_of_stem[base].size() > 1 && !folder.empty() && folder != "." && folder != "..") {
+    if (folders_of_stem[base].size() > 1 && !folder.empty() && folder != "." &&
+        folder != "..") {
       base = folder + "_" + base;
     }
     const std::string stem = SafeName(clip.name.empty() ? base : clip.name);
     std::string name = stem;
-    for (int k = 2; used.count(name); ++k) name = stem + "_" + std::to_string(k);
+    for (int k = 2; used.count(name); ++k)
+      name = stem + "_" + std::to_string(k);
     used.insert(name);
     clip.name = name;
   }
@@ -383,7 +394,8 @@ BatchResult RunBatch(const BatchOptions& options) {
   if (clips.empty()) throw InputError("the manifest lists no clips");
   std::error_code ec;
   fs::create_directories(fs::path(options.out_dir) / kStateFolder, ec);
-  if (ec) ThrowInputError(options.out_dir, "cannot create (" + ec.message() + ")");
+  if (ec)
+    ThrowInputError(options.out_dir, "cannot create (" + ec.message() + ")");
 
   BatchResult result;
   result.csv_path = (fs::path(options.out_dir) / "batch.csv").string();
@@ -415,7 +427,8 @@ BatchResult RunBatch(const BatchOptions& options) {
       for (const auto& [child, r] : running) ::waitpid(child, nullptr, 0);
       ThrowIfInterrupted();
     }
-    while (next < queue.size() && static_cast<int>(running.size()) < options.jobs) {
+    while (next < queue.size() &&
+           static_cast<int>(running.size()) < options.jobs) {
       const BatchClip& clip = queue[next++];
       const pid_t pid = Spawn(RunArguments(options, clip),
                               LogPath(options.out_dir, clip.name));

@@ -120,8 +120,7 @@ std::string TrackReport::ToString() const {
     << " in windows\n";
   const double total = seconds_decode + seconds_detect + seconds_track;
   s << std::setprecision(2) << "time: decode " << seconds_decode
-    << " s, detect " << seconds_detect << " s, track " << seconds_track
-    << " s";
+    << " s, detect " << seconds_detect << " s, track " << seconds_track << " s";
   if (total > 0 && frames > 0) {
     s << std::setprecision(1) << " (" << frames / total << " frames/s; detect+"
       << "track " << frames / std::max(1e-9, seconds_detect + seconds_track)
@@ -241,7 +240,9 @@ TrackVideoResult TrackVideo(const std::string& video_path,
     std::ostringstream s;
     s << "no markers found of ";
     for (size_t i = 0; i < missing.size(); ++i) {
-      s << (i == 0 ? "" : i + 1 == missing.size() ? " nor " : ", ")
+      s << (i == 0                    ? ""
+            : i + 1 == missing.size() ? " nor "
+                                      : ", ")
         << DescribeLegColour(*missing[i]);
     }
     s << " in " << tracks.num_frames() << " frames";

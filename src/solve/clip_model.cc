@@ -62,7 +62,8 @@ void Unwrap(std::vector<double>* angles) {
   double last = NAN;
   for (double& a : *angles) {
     if (!std::isfinite(a)) continue;
-    if (std::isfinite(last)) a -= 2.0 * M_PI * std::round((a - last) / (2.0 * M_PI));
+    if (std::isfinite(last))
+      a -= 2.0 * M_PI * std::round((a - last) / (2.0 * M_PI));
     last = a;
   }
 }
@@ -87,8 +88,7 @@ bool InitialLeg(const Trajectories3D& t,
   }
   if (leg->last < leg->first) return false;
   const int n = leg->rows();
-  std::vector<std::vector<double>> v(kFrameSize,
-                                     std::vector<double>(n, NAN));
+  std::vector<std::vector<double>> v(kFrameSize, std::vector<double>(n, NAN));
   std::vector<double> thigh, shank;
   for (int i = 0; i < n; ++i) {
     const int r = leg->first + i;
@@ -141,7 +141,8 @@ bool InitialLeg(const Trajectories3D& t,
     if (!std::isfinite(v[5][i])) continue;
     const Eigen::Vector2d k((K - o).dot(e1), (K - o).dot(e2));
     const Eigen::Vector2d h =
-        k - leg->clip[0] * Eigen::Vector2d(std::cos(v[5][i]), std::sin(v[5][i]));
+        k -
+        leg->clip[0] * Eigen::Vector2d(std::cos(v[5][i]), std::sin(v[5][i]));
     v[3][i] = h.x();
     v[4][i] = h.y();
   }
@@ -251,8 +252,7 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<clip::Reprojection, 2, kFrameSize,
                                             kClipSize>(new clip::Reprojection(
-                &camera, j, m.pixel[r],
-                clip::RowSd(m, r, options.pixel_sd))),
+                &camera, j, m.pixel[r], clip::RowSd(m, r, options.pixel_sd))),
             new ceres::HuberLoss(options.robust_threshold_sd), leg->frame(r),
             leg->clip.data());
       }
@@ -263,7 +263,8 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
                                           kFrameSize, kFrameSize, kFrameSize>(
-              new clip::AngleAcceleration(d, options.thigh_angle_acceleration_sd,
+              new clip::AngleAcceleration(d,
+                                          options.thigh_angle_acceleration_sd,
                                           options.shank_angle_acceleration_sd)),
           nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
       problem.AddResidualBlock(
@@ -275,8 +276,7 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
     }
     for (int r = leg->first; r <= leg->last; ++r) {
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::LengthDeviation, 2,
-                                          kFrameSize>(
+          new ceres::AutoDiffCostFunction<clip::LengthDeviation, 2, kFrameSize>(
               new clip::LengthDeviation(options.link_length_sd * thigh)),
           nullptr, leg->frame(r));
     }

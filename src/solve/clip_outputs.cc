@@ -41,7 +41,8 @@ Eigen::Vector3d MarkerPoint(const LocalVector& x, int joint,
                             const Eigen::Vector2d* normalised) {
   double markers[3 * kJoints];
   Markers(x.data(), x.data() + kFrameSize, markers);
-  if (!normalised) return Eigen::Map<const Eigen::Vector3d>(markers + 3 * joint);
+  if (!normalised)
+    return Eigen::Map<const Eigen::Vector3d>(markers + 3 * joint);
   const PlaneFrameT<double> p(x.data());
   const Eigen::Map<const Eigen::Vector3d> n(p.n);
   const Eigen::Vector3d ray(normalised->x(), normalised->y(), 1.0);
@@ -52,8 +53,7 @@ Eigen::Vector3d MarkerPoint(const LocalVector& x, int joint,
 double FlexionDeg(const Eigen::Vector3d& w, const Eigen::Vector3d& k,
                   const Eigen::Vector3d& a) {
   const Eigen::Vector3d thigh = k - w, shank = a - k;
-  return std::atan2(thigh.cross(shank).norm(), thigh.dot(shank)) * 180.0 /
-         M_PI;
+  return std::atan2(thigh.cross(shank).norm(), thigh.dot(shank)) * 180.0 / M_PI;
 }
 
 }  // namespace
@@ -124,8 +124,8 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
         on_ray[j] = false;
         const MarkerTrack& m = *leg->markers[j];
         if (!Detected(m, r)) continue;
-        const Eigen::Vector2d model =
-            camera.PixelFromCamera(Eigen::Map<Eigen::Vector3d>(markers + 3 * j));
+        const Eigen::Vector2d model = camera.PixelFromCamera(
+            Eigen::Map<Eigen::Vector3d>(markers + 3 * j));
         const double error = (model - m.pixel[r]).norm();
         squared_px += error * error;
         ++observations;
@@ -149,7 +149,8 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
         point_cov = J * cov * J.transpose();
       }
       int window = -1;
-      for (JointTrajectory* out : leg->out) window = std::max(window, out->window[r]);
+      for (JointTrajectory* out : leg->out)
+        window = std::max(window, out->window[r]);
       if (window < 0) window = last_window;
       last_window = window;
       for (int j = 0; j < kJoints; ++j) {
@@ -184,7 +185,8 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
           return f;
         };
         const Eigen::MatrixXd g = NumericJacobian(flexion, x);
-        leg->out[1]->angle_sd_deg[r] = std::sqrt((g * cov * g.transpose())(0, 0));
+        leg->out[1]->angle_sd_deg[r] =
+            std::sqrt((g * cov * g.transpose())(0, 0));
       }
     }
   }

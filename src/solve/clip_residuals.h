@@ -27,7 +27,7 @@ constexpr int kFrameSize = 9;
 // marker's in-plane offset from the knee's flexion axis (along the thigh,
 // across it), rigid with the thigh.
 constexpr int kClipSize = 7;
-constexpr int kJoints = 3;     // waist, knee, ankle
+constexpr int kJoints = 3;  // waist, knee, ankle
 
 // The plane's unit normal, its distance from the camera centre, its
 // in-plane frame (e1 horizontal in the plane, e2 = n x e1) and the foot of

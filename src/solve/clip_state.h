@@ -44,12 +44,12 @@ struct LegState {
   bool Covers(int row) const { return row >= first && row <= last; }
 };
 
-
 // Replaces the legs' trajectories with the fitted model's points (detected
 // markers where their ray meets their plane), their sd and their knee's
 // flexion sd from the covariance; points too uncertain become missing.
 void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
                   double thigh, ceres::Problem* problem,
-                  const std::vector<LegState*>& legs, ClipModelSummary* summary);
+                  const std::vector<LegState*>& legs,
+                  ClipModelSummary* summary);
 
 }  // namespace coplanar::clip

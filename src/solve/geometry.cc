@@ -207,8 +207,8 @@ LengthCriterionEvaluator::LengthCriterionEvaluator(const ChainRays& chain,
     link_frames_.assign(std::max(joints_ - 1, 0), 0);
     for (int f = 0; f < frames_; ++f) {
       for (int l = 0; l + 1 < joints_; ++l) {
-        link_frames_[l] += visible_[f * joints_ + l] &&
-                           visible_[f * joints_ + l + 1];
+        link_frames_[l] +=
+            visible_[f * joints_ + l] && visible_[f * joints_ + l + 1];
       }
     }
   }

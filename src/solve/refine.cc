@@ -85,8 +85,7 @@ constexpr double kMinAxisNormalCos = 0.5;
 // plane (ChainPriors::first_joint_axis).
 template <int K, typename T>
 void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
-                const Eigen::Vector3d& axis, double own_weight,
-                double w_origin,
+                const Eigen::Vector3d& axis, double own_weight, double w_origin,
                 const double* angle_target, const double* w_angle, T* r) {
   using std::sqrt;
   if (w_origin > 0.0) {
@@ -110,8 +109,7 @@ void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
       const T along = nx * ax + ny * ay + az;
       const T a2 = ax * ax + ay * ay + az * az;
       if (ValueOf(along) * ValueOf(along) >=
-          kMinAxisNormalCos * kMinAxisNormalCos * ValueOf(s2) *
-              ValueOf(a2)) {
+          kMinAxisNormalCos * kMinAxisNormalCos * ValueOf(s2) * ValueOf(a2)) {
         const T t = (1.0 - (nx * px + ny * py + pz)) / along;
         px = px + t * ax;
         py = py + t * ay;
@@ -133,8 +131,8 @@ void PriorFrame(const T* g, const T* l, const Eigen::Vector3d& target,
     if (w_angle[k] > 0.0) {
       const double turns =
           std::round((ValueOf(l[2 + k]) - angle_target[k]) / (2.0 * M_PI));
-      r[2 + k] = (l[2 + k] - (angle_target[k] + 2.0 * M_PI * turns)) *
-                 w_angle[k];
+      r[2 + k] =
+          (l[2 + k] - (angle_target[k] + 2.0 * M_PI * turns)) * w_angle[k];
     } else {
       r[2 + k] = T(0.0);
     }
@@ -147,12 +145,12 @@ template <int K, bool X>
 struct Problem {
   // nx, ny, L_1..L_K [, s, o_1..o_K]
   static constexpr int G = X ? 3 + 2 * K : 2 + K;
-  static constexpr int L = 2 + K;          // per-frame parameters
-  static constexpr int RP = 2 * (K + 1);   // pixel residuals per frame
-  static constexpr int R = RP + 2 + K;     // + prior residuals
+  static constexpr int L = 2 + K;         // per-frame parameters
+  static constexpr int RP = 2 * (K + 1);  // pixel residuals per frame
+  static constexpr int R = RP + 2 + K;    // + prior residuals
   static constexpr int N = G + L;
-  static constexpr int kScale = 2 + K;     // index of s in the globals
-  static constexpr int kOffset = 3 + K;    // index of o_1
+  static constexpr int kScale = 2 + K;   // index of s in the globals
+  static constexpr int kOffset = 3 + K;  // index of o_1
   using J = Jet<N>;
   using MatGG = Eigen::Matrix<double, G, G>;
   using MatGL = Eigen::Matrix<double, G, L>;
@@ -247,8 +245,7 @@ struct Problem {
     if (!prior) return;
     const bool has_origin =
         static_cast<int>(prior->first_joint_target.size()) == F;
-    const bool has_axis =
-        static_cast<int>(prior->first_joint_axis.size()) == F;
+    const bool has_axis = static_cast<int>(prior->first_joint_axis.size()) == F;
     const bool has_angle =
         static_cast<int>(prior->angle_target.size()) == F * K;
     const bool has_angle_sd =
@@ -276,8 +273,8 @@ struct Problem {
       for (int k = 0; k < K; ++k) {
         const double t = has_angle ? prior->angle_target[f * K + k] : NAN;
         if (std::isfinite(t)) {
-          const double sd = has_angle_sd ? prior->angle_target_sd[f * K + k]
-                                         : NAN;
+          const double sd =
+              has_angle_sd ? prior->angle_target_sd[f * K + k] : NAN;
           p.any = true;
           p.angle[k] = t;
           p.w_angle[k] =
@@ -358,8 +355,7 @@ struct Problem {
       const FramePrior& p = priors[f];
       // (The origin prior reads s = g[2 + K]: only with X.)
       PriorFrame<K, T>(g, l, p.target, p.axis, p.own_weight,
-                       X ? p.w_origin : 0.0,
-                       p.angle, p.w_angle, r + RP);
+                       X ? p.w_origin : 0.0, p.angle, p.w_angle, r + RP);
     } else {
       for (int i = RP; i < R; ++i) r[i] = T(0.0);
     }
@@ -686,7 +682,8 @@ RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
   summary.final_cost = cost;
   const int points = problem.num_visible;
   double initial_prior = 0.0, final_prior = 0.0;
-  const double initial_total = problem.Cost(P::FromModel(start), &initial_prior);
+  const double initial_total =
+      problem.Cost(P::FromModel(start), &initial_prior);
   problem.Cost(state, &final_prior);
   summary.final_prior_cost = std::isfinite(cost) ? final_prior : 0.0;
   auto rms = [&](double total, double prior) {
@@ -721,8 +718,7 @@ RefineSummary Refine(const ChainPixels& observed, const Camera& camera,
     return Refine<K, true>(observed, camera, constraint, options, model,
                            priors);
   }
-  return Refine<K, false>(observed, camera, constraint, options, model,
-                          priors);
+  return Refine<K, false>(observed, camera, constraint, options, model, priors);
 }
 
 template <int K>
@@ -733,7 +729,7 @@ bool Residuals(const ChainPixels& observed, const Camera& camera,
   P problem(observed, camera, PlaneConstraint::kGeneral, nullptr);
   const typename P::State s = P::FromModel(model);
   const int F = observed.num_frames();
-  constexpr int RP = P::RP;   // pixel residuals per frame
+  constexpr int RP = P::RP;  // pixel residuals per frame
   constexpr int GP = 2 + K;  // public globals: nx, ny, L_1..L_K
   residuals->resize(RP * F);
   if (jacobian) jacobian->setZero(RP * F, GP + P::L * F);
@@ -743,9 +739,8 @@ bool Residuals(const ChainPixels& observed, const Camera& camera,
   Eigen::Matrix<double, P::R, P::L> jl;
   for (int f = 0; f < F; ++f) {
     double uv[RP];
-    ok = ok && PredictFrame<K, false, double>(s.global.data(),
-                                              s.local[f].data(), camera,
-                                              uv) >= kMinDepth;
+    ok = ok && PredictFrame<K, false, double>(
+                   s.global.data(), s.local[f].data(), camera, uv) >= kMinDepth;
     problem.FrameJacobian(s, f, &r, &jg, &jl);
     residuals->segment<RP>(RP * f) = r.template head<RP>();
     if (jacobian) {

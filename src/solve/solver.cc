@@ -1,4 +1,3 @@
-#include "coplanar/core/output_dir.h"
 #include "coplanar/solve/solver.h"
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
+#include "coplanar/core/output_dir.h"
 #include "coplanar/core/progress.h"
 #include "random.h"
 
@@ -167,7 +167,9 @@ constexpr int kMinHalfFrames = 8;
 // 3.22 / 3.63 / 2.97 deg; now 1.73 / 1.79 / 3.41, 2.44 / 2.96 / 2.94.)
 constexpr double kSolvePlacedFactor = 1.0;
 
-double WrapPi(double a) { return a - 2.0 * M_PI * std::round(a / (2.0 * M_PI)); }
+double WrapPi(double a) {
+  return a - 2.0 * M_PI * std::round(a / (2.0 * M_PI));
+}
 
 // Solves one chain of one leg: decides which rows can be fitted (at least
 // two joints anchored and every link's angle known from the data, from the
@@ -203,8 +205,7 @@ class ChainSolver {
     det_.assign(static_cast<size_t>(R_) * J_, 0);
     pixels_.assign(static_cast<size_t>(R_) * J_,
                    Eigen::Vector2d::Constant(NAN));
-    rays_.assign(static_cast<size_t>(R_) * J_,
-                 Eigen::Vector3d::Constant(NAN));
+    rays_.assign(static_cast<size_t>(R_) * J_, Eigen::Vector3d::Constant(NAN));
     std::vector<Eigen::Vector2d> detected;
     std::vector<size_t> index;
     for (int r = 0; r < R_; ++r) {
@@ -381,10 +382,9 @@ class ChainSolver {
             c.priors.first_joint_target.end(),
             extra_priors.first_joint_target.begin(),
             extra_priors.first_joint_target.end());
-        c.priors.first_joint_axis.insert(
-            c.priors.first_joint_axis.end(),
-            extra_priors.first_joint_axis.begin(),
-            extra_priors.first_joint_axis.end());
+        c.priors.first_joint_axis.insert(c.priors.first_joint_axis.end(),
+                                         extra_priors.first_joint_axis.begin(),
+                                         extra_priors.first_joint_axis.end());
         c.priors.angle_target.insert(c.priors.angle_target.end(),
                                      extra_priors.angle_target.begin(),
                                      extra_priors.angle_target.end());
@@ -463,9 +463,8 @@ class ChainSolver {
       slice(&p.first_joint_axis, 1);
       slice(&p.angle_target, K_);
       slice(&p.angle_target_sd, K_);
-      const RefineSummary r = RefineChain(Pixels(a, b), camera_,
-                                          options_.constraint, options_.refine,
-                                          &m, &p);
+      const RefineSummary r = RefineChain(
+          Pixels(a, b), camera_, options_.constraint, options_.refine, &m, &p);
       if (!std::isfinite(r.final_cost) || !std::isfinite(r.normal_sd_deg)) {
         return false;
       }
@@ -781,8 +780,7 @@ class ChainSolver {
     const std::vector<double>& L = model->lengths;
     priors->pixel_sd = options_.prior_pixel_sd;
     priors->angle_sd_rad = options_.fill_angle_sd_deg * M_PI / 180.0;
-    priors->first_joint_sd =
-        std::max(options_.pelvis_sd_thigh * L[0], 1e-6);
+    priors->first_joint_sd = std::max(options_.pelvis_sd_thigh * L[0], 1e-6);
     priors->first_length_reference = reference_thigh_;
     priors->first_length_sd = options_.leg_length_sd;
     priors->first_joint_target.assign(F, Eigen::Vector3d::Constant(NAN));
@@ -858,8 +856,8 @@ class ChainSolver {
         // Two circles: the hidden joint h from joints h-1 and h+1.
         const Eigen::Vector2d a = pos[h - 1], b = pos[h + 1];
         const double d = (b - a).norm();
-        const Eigen::Vector2d u = d > 0 ? Eigen::Vector2d((b - a) / d)
-                                        : Eigen::Vector2d(1.0, 0.0);
+        const Eigen::Vector2d u =
+            d > 0 ? Eigen::Vector2d((b - a) / d) : Eigen::Vector2d(1.0, 0.0);
         const double l1 = L[h - 1], l2 = L[h];
         const double along = d > 0 ? (l1 * l1 - l2 * l2 + d * d) / (2 * d) : 0;
         const double h2 = l1 * l1 - along * along;
@@ -881,8 +879,8 @@ class ChainSolver {
           double bk[2];
           for (int k = 0; k < 2; ++k) {
             const Eigen::Vector2d v0 = joint[k] - a, v1 = b - joint[k];
-            bk[k] = WrapPi(std::atan2(v1.y(), v1.x()) -
-                           std::atan2(v0.y(), v0.x()));
+            bk[k] =
+                WrapPi(std::atan2(v1.y(), v1.x()) - std::atan2(v0.y(), v0.x()));
           }
           pick = (bk[1] * bend[h - 1] > bk[0] * bend[h - 1]) ? 1 : 0;
         }
@@ -895,7 +893,8 @@ class ChainSolver {
       if (first == J_) return false;
       Eigen::Vector2d origin = pos[first];
       for (int i = first - 1; i >= 0; --i) {
-        origin -= L[i] * Eigen::Vector2d(std::cos(angle[i]), std::sin(angle[i]));
+        origin -=
+            L[i] * Eigen::Vector2d(std::cos(angle[i]), std::sin(angle[i]));
       }
       model->origin[f] = origin;
     }
@@ -914,69 +913,72 @@ class ChainSolver {
     bool any = false;
     std::vector<double> t, a;  // sample rows and unwrapped angles
     for (int pass = 0; pass < 2; ++pass)
-    for (int i = 0; i < K_; ++i) {
-      // Pass 0: interpolated angles, from the data and the lengths'
-      // solutions. Pass 1: the targets of angles solved from the lengths,
-      // from the data only.
-      const LinkSource fill = pass == 0 ? LinkSource::kFill : LinkSource::kSolve;
-      t.clear();
-      a.clear();
-      for (int f = 0; f < F; ++f) {
-        const LinkSource src = Source(rows[f], i);
-        if (src != LinkSource::kData && (pass == 1 || src != LinkSource::kSolve)) continue;
-        double angle = model->angles[static_cast<size_t>(f) * K_ + i];
-        if (!a.empty()) angle = a.back() + WrapPi(angle - a.back());
-        t.push_back(rows[f]);
-        a.push_back(angle);
-      }
-      for (int f = 0; f < F; ++f) {
-        if (Source(rows[f], i) != fill) continue;
-        const double r = rows[f];
-        const int n = static_cast<int>(
-            std::upper_bound(t.begin(), t.end(), r) - t.begin());
-        const int p = n - 1;
-        const int size = static_cast<int>(t.size());
-        if (p < 0 || n >= size) {
-          // Beyond the samples: a solved angle's extrapolated target (set
-          // by BuildModel) from the two nearest samples.
-          const size_t idx = static_cast<size_t>(f) * K_ + i;
-          if (pass == 0 || size < 2 ||
-              !std::isfinite(priors->angle_target[idx])) {
+      for (int i = 0; i < K_; ++i) {
+        // Pass 0: interpolated angles, from the data and the lengths'
+        // solutions. Pass 1: the targets of angles solved from the lengths,
+        // from the data only.
+        const LinkSource fill =
+            pass == 0 ? LinkSource::kFill : LinkSource::kSolve;
+        t.clear();
+        a.clear();
+        for (int f = 0; f < F; ++f) {
+          const LinkSource src = Source(rows[f], i);
+          if (src != LinkSource::kData &&
+              (pass == 1 || src != LinkSource::kSolve))
             continue;
-          }
-          const int a0 = p < 0 ? 0 : size - 1, a1 = p < 0 ? 1 : size - 2;
-          if (std::abs(t[a0] - t[a1]) > 2 ||
-              std::abs(r - t[a0]) > options_.max_fill_frames) {
-            continue;
-          }
-          priors->angle_target[idx] =
-              a[a0] + (r - t[a0]) / (t[a0] - t[a1]) * (a[a0] - a[a1]);
-          any = true;
-          continue;
+          double angle = model->angles[static_cast<size_t>(f) * K_ + i];
+          if (!a.empty()) angle = a.back() + WrapPi(angle - a.back());
+          t.push_back(rows[f]);
+          a.push_back(angle);
         }
-        if (t[n] - t[p] - 1 > options_.max_fill_frames) continue;
-        // Samples: up to two each side.
-        int lo = p, hi = n;
-        if (lo > 0 && t[p] - t[p - 1] <= 2) --lo;
-        if (hi + 1 < static_cast<int>(t.size()) && t[n + 1] - t[n] <= 2) ++hi;
-        double value = 0.0;
-        if (hi - lo + 1 == 4) {
-          for (int k = lo; k <= hi; ++k) {
-            double w = 1.0;
-            for (int m = lo; m <= hi; ++m) {
-              if (m != k) w *= (r - t[m]) / (t[k] - t[m]);
+        for (int f = 0; f < F; ++f) {
+          if (Source(rows[f], i) != fill) continue;
+          const double r = rows[f];
+          const int n = static_cast<int>(
+              std::upper_bound(t.begin(), t.end(), r) - t.begin());
+          const int p = n - 1;
+          const int size = static_cast<int>(t.size());
+          if (p < 0 || n >= size) {
+            // Beyond the samples: a solved angle's extrapolated target (set
+            // by BuildModel) from the two nearest samples.
+            const size_t idx = static_cast<size_t>(f) * K_ + i;
+            if (pass == 0 || size < 2 ||
+                !std::isfinite(priors->angle_target[idx])) {
+              continue;
             }
-            value += w * a[k];
+            const int a0 = p < 0 ? 0 : size - 1, a1 = p < 0 ? 1 : size - 2;
+            if (std::abs(t[a0] - t[a1]) > 2 ||
+                std::abs(r - t[a0]) > options_.max_fill_frames) {
+              continue;
+            }
+            priors->angle_target[idx] =
+                a[a0] + (r - t[a0]) / (t[a0] - t[a1]) * (a[a0] - a[a1]);
+            any = true;
+            continue;
           }
-        } else {
-          const double u = (r - t[p]) / (t[n] - t[p]);
-          value = a[p] + u * (a[n] - a[p]);
+          if (t[n] - t[p] - 1 > options_.max_fill_frames) continue;
+          // Samples: up to two each side.
+          int lo = p, hi = n;
+          if (lo > 0 && t[p] - t[p - 1] <= 2) --lo;
+          if (hi + 1 < static_cast<int>(t.size()) && t[n + 1] - t[n] <= 2) ++hi;
+          double value = 0.0;
+          if (hi - lo + 1 == 4) {
+            for (int k = lo; k <= hi; ++k) {
+              double w = 1.0;
+              for (int m = lo; m <= hi; ++m) {
+                if (m != k) w *= (r - t[m]) / (t[k] - t[m]);
+              }
+              value += w * a[k];
+            }
+          } else {
+            const double u = (r - t[p]) / (t[n] - t[p]);
+            value = a[p] + u * (a[n] - a[p]);
+          }
+          priors->angle_target[static_cast<size_t>(f) * K_ + i] = value;
+          if (pass == 0) model->angles[static_cast<size_t>(f) * K_ + i] = value;
+          any = true;
         }
-        priors->angle_target[static_cast<size_t>(f) * K_ + i] = value;
-        if (pass == 0) model->angles[static_cast<size_t>(f) * K_ + i] = value;
-        any = true;
       }
-    }
     return any;
   }
 
@@ -989,7 +991,8 @@ class ChainSolver {
       const Eigen::Vector3d& n = seed_normals_[rows_[i]];
       if (!n.allFinite() || n.z() <= 0.0) continue;
       bool seen = false;
-      for (const Eigen::Vector3d& m : out) seen = seen || AngleBetweenDeg(n, m) < 1.0;
+      for (const Eigen::Vector3d& m : out)
+        seen = seen || AngleBetweenDeg(n, m) < 1.0;
       if (!seen) out.push_back(n);
     }
     return out;
@@ -1031,11 +1034,11 @@ class ChainSolver {
   std::vector<Eigen::Vector3d> axes_;  // per clip row (NaN = none)
   int K_, J_, R_;
   std::vector<const MarkerTrack*> markers_;
-  std::vector<unsigned char> det_;      // per row and joint
-  std::vector<Eigen::Vector2d> pixels_;  // per row and joint (detected)
-  std::vector<Eigen::Vector3d> rays_;    // per row and joint (detected)
-  std::vector<Eigen::Vector3d> targets_;  // per row: first joint's target
-  std::vector<LinkSource> source_;        // per row and link
+  std::vector<unsigned char> det_;           // per row and joint
+  std::vector<Eigen::Vector2d> pixels_;      // per row and joint (detected)
+  std::vector<Eigen::Vector3d> rays_;        // per row and joint (detected)
+  std::vector<Eigen::Vector3d> targets_;     // per row: first joint's target
+  std::vector<LinkSource> source_;           // per row and link
   std::vector<std::vector<int>> data_rows_;  // per link
   std::vector<int> rows_;                    // fitted rows
   std::map<std::pair<int, int>, FitState> fits_;
@@ -1054,7 +1057,8 @@ std::vector<int> ChooseCandidates(const std::vector<const FitState*>& fits,
   // candidates.
   const int K = [&] {
     for (const FitState* f : fits) {
-      if (f && !f->candidates.empty()) return f->candidates[0].model.num_links();
+      if (f && !f->candidates.empty())
+        return f->candidates[0].model.num_links();
     }
     return 0;
   }();
@@ -1509,8 +1513,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
         if (!end) continue;
         const int n = i - run_start;
         if (n < need) {
-          Warn("leg '" + leg + "', " + chain.Name() + ": " +
-               std::to_string(n) + " frames from frame " +
+          Warn("leg '" + leg + "', " + chain.Name() + ": " + std::to_string(n) +
+               " frames from frame " +
                std::to_string(tracks.frame[solver.rows()[run_start]]) +
                " between gaps are too few to solve: left missing");
         } else {
@@ -1531,7 +1535,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
     }
     // Mirror choice.
     std::vector<const FitState*> fits;
-    for (const WindowSpan& s : spans) fits.push_back(solver.Find(s.first, s.last));
+    for (const WindowSpan& s : spans)
+      fits.push_back(solver.Find(s.first, s.last));
     const std::vector<int> choice = ChooseCandidates(fits, options);
     std::vector<ChainWindow> windows;
     for (size_t w = 0; w < spans.size(); ++w) {
@@ -1553,8 +1558,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
       if (f->candidates.size() > 1) {
         cw.has_alternative = true;
         cw.alternative = f->candidates[1 - c];
-        cw.margin = cw.chosen.cost > 0.0 ? cw.alternative.cost / cw.chosen.cost
-                                         : kInf;
+        cw.margin =
+            cw.chosen.cost > 0.0 ? cw.alternative.cost / cw.chosen.cost : kInf;
       }
       if (options.joint_offsets) {
         solver.TryJointOffsets(cw.first, cw.last, &cw.chosen);
@@ -1761,8 +1766,8 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
     for (size_t i = 0; i < legs.size(); ++i) {
       const MarkerTrack* m = tracks.Find(legs[i], "waist");
       for (int r = 0; r < R; ++r) {
-        seen[i] += m->status[r] == MarkerStatus::kDetected &&
-                   m->pixel[r].allFinite();
+        seen[i] +=
+            m->status[r] == MarkerStatus::kDetected && m->pixel[r].allFinite();
       }
     }
     std::stable_sort(order.begin(), order.end(),

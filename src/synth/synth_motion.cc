@@ -38,8 +38,8 @@ LegAngles GaitAngles(double p, const GaitOptions& g) {
     // extension at toe-off; the knee flexes ~40 deg in stance (absorbing
     // the landing) and to its peak in mid swing; the ankle dorsiflexes in
     // stance and plantarflexes at toe-off.
-    a.hip = 15.0 + 0.5 * g.hip_flexion_range_deg *
-                       std::cos(2 * M_PI * (p - 0.85));
+    a.hip =
+        15.0 + 0.5 * g.hip_flexion_range_deg * std::cos(2 * M_PI * (p - 0.85));
     const double swing = std::max(0.0, g.knee_flexion_peak_deg - 18.0);
     a.knee = 18.0 + 22.0 * Bump(p, 0.15, 0.07) + swing * Bump(p, 0.62, 0.13);
     a.ankle = 15.0 * Bump(p, 0.15, 0.08) - 22.0 * Bump(p, 0.38, 0.06) +
@@ -182,7 +182,7 @@ std::vector<SynthPose> ParametricPoses(const SynthOptions& options) {
 
 void AddArms(const SynthOptions& options, std::vector<SynthPose>* poses) {
   if (!(options.arm_swing_deg > 0)) return;
-  constexpr double kShoulderOut = 0.20;  // from the spine, metres
+  constexpr double kShoulderOut = 0.20;                // from the spine, metres
   constexpr double kUpperArm = 0.30, kForearm = 0.32;  // hand included
   constexpr double kThighSwing = 20.0;  // thigh angle giving a full arm swing
   for (SynthPose& pose : *poses) {
@@ -197,15 +197,14 @@ void AddArms(const SynthOptions& options, std::vector<SynthPose>* poses) {
       const double thigh_deg =
           std::atan2(thigh.dot(forward), -thigh.dot(up)) / kDeg;
       // The arm swings against its own side's leg.
-      const double swing =
-          -options.arm_swing_deg *
-          std::clamp(thigh_deg / kThighSwing, -1.5, 1.5);
+      const double swing = -options.arm_swing_deg *
+                           std::clamp(thigh_deg / kThighSwing, -1.5, 1.5);
       const Eigen::Matrix3d about_right_upper = Rot(right, swing);
       const Eigen::Matrix3d about_right_fore =
           Rot(right, swing + 20.0 + 0.5 * std::max(0.0, swing));
       SynthPose::Arm& a = pose.arms[side];
-      a.shoulder = pose.torso_top + (side == 0 ? 1.0 : -1.0) * kShoulderOut *
-                                        right;
+      a.shoulder =
+          pose.torso_top + (side == 0 ? 1.0 : -1.0) * kShoulderOut * right;
       // Rot about `right` turns down towards forward for positive angles
       // (as hip flexion does in GaitAngles).
       a.elbow = a.shoulder + kUpperArm * (about_right_upper * -up);

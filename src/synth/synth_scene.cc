@@ -187,8 +187,8 @@ std::vector<Prim> BuildScene(const SynthPose& pose, const Camera& camera,
     const double shade = far ? 0.78 : 1.0;
     prims.push_back(Capsule(camera, a.shoulder, a.elbow, kUpperArmRadius,
                             kElbowRadius, kShirt * shade, -1));
-    prims.push_back(Capsule(camera, a.elbow, a.hand, kElbowRadius,
-                            kHandRadius, kSkin * shade, -1));
+    prims.push_back(Capsule(camera, a.elbow, a.hand, kElbowRadius, kHandRadius,
+                            kSkin * shade, -1));
   };
   for (int k = 0; k < num_legs; ++k) {
     if (k == num_legs / 2) {

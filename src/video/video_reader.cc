@@ -11,9 +11,9 @@
 #include <deque>
 #include <exception>
 #include <mutex>
-#include <thread>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
+#include <thread>
 #include <vector>
 
 #include "coplanar/core/error.h"
@@ -89,8 +89,8 @@ struct VideoReader::Impl {
   double duration_s = 0.0;
   int64_t start_pts = AV_NOPTS_VALUE;
   double last_time_s = -1.0;
-  int frames_read = 0;              // returned by Read()
-  int frames_decoded = 0;           // produced by the decoder
+  int frames_read = 0;     // returned by Read()
+  int frames_decoded = 0;  // produced by the decoder
   std::atomic<int> decode_errors{0};
   bool draining = false;
   bool finished = false;
@@ -307,8 +307,7 @@ struct VideoReader::Impl {
     truncated = true;
     const std::string what =
         "truncated or damaged video: " + std::to_string(frames_decoded) +
-        " of the container's " + std::to_string(frame_count) +
-        " frames decode";
+        " of the container's " + std::to_string(frame_count) + " frames decode";
     if (frame_count - frames_decoded > options.truncated_tolerance_frames &&
         !options.allow_truncated) {
       Fail(what + " (--allow-truncated reads what decodes)");

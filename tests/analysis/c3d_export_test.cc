@@ -82,14 +82,15 @@ TEST(TrajectoriesC3d, SameMarkersPointsGapsAndEventsAsTheTrcAndEventsCsv) {
   CsvReader events(dir / "events.csv", {"leg", "event", "frame", "time_s"});
   std::vector<std::vector<std::string>> rows;
   while (events.Next()) {
-    rows.push_back({events.Text("leg"), events.Text("event"),
-                    events.Text("frame")});
+    rows.push_back(
+        {events.Text("leg"), events.Text("event"), events.Text("frame")});
   }
   ASSERT_GE(rows.size(), 16u);
   ASSERT_EQ(c.events.size(), rows.size());
   for (size_t i = 0; i < rows.size(); ++i) {
     const C3dEvent& e = c.events[i];
-    EXPECT_EQ(e.label, rows[i][1] == "heel_strike" ? "Foot Strike" : "Foot Off");
+    EXPECT_EQ(e.label,
+              rows[i][1] == "heel_strike" ? "Foot Strike" : "Foot Off");
     EXPECT_EQ(e.context, rows[i][0] == "right" ? "Right" : "Left");
     EXPECT_EQ(static_cast<int>(std::lround(e.time_s * c.rate_hz)) + 1,
               std::stoi(rows[i][2]) + 1);

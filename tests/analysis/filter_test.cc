@@ -13,7 +13,8 @@ constexpr double kRate = 100.0;  // Hz
 
 std::vector<double> Sine(double f_hz, int n, double phase = 0.3) {
   std::vector<double> x(n);
-  for (int i = 0; i < n; ++i) x[i] = std::sin(2 * M_PI * f_hz * i / kRate + phase);
+  for (int i = 0; i < n; ++i)
+    x[i] = std::sin(2 * M_PI * f_hz * i / kRate + phase);
   return x;
 }
 

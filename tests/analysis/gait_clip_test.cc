@@ -40,8 +40,8 @@ GaitComparison RunAndCompare(const std::string& name,
   GaitComparison c;
   const double fps = run.summary.fps;
   ExportOptions o;
-  o.world.ankle_height = kAnkleHeightPerBodyHeight *
-                         synth.thigh_length_m / kThighPerBodyHeight;
+  o.world.ankle_height =
+      kAnkleHeightPerBodyHeight * synth.thigh_length_m / kThighPerBodyHeight;
   c.estimate = AnalyseForExport(&run.solve.trajectories, fps, o);
   Trajectories3D truth = ReadTrajectoriesCsv(clip.truth());
   truth.unit = "m";

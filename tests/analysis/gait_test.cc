@@ -20,9 +20,9 @@ TEST(AnalyseGait, EventsCadenceStrideAndStanceOfAHandMadeWalk) {
   // Heel strikes at phase 0, toe offs at 0.6 of each 1.1 s stride.
   int strikes = 0, offs = 0;
   for (const GaitEvent& e : r.events) {
-    EXPECT_LE(g.FramesOff(e.leg == "right", e.event == "heel_strike", e.time_s,
-                          kFps),
-              1.0)
+    EXPECT_LE(
+        g.FramesOff(e.leg == "right", e.event == "heel_strike", e.time_s, kFps),
+        1.0)
         << e.leg << " " << e.event << " " << e.frame;
     strikes += e.event == "heel_strike";
     offs += e.event == "toe_off";
@@ -65,9 +65,9 @@ TEST(AnalyseGait, AGapMakesNoExtraEventsAndNoCycleAcrossIt) {
   }
   const GaitResult r = AnalyseGait(t, ComputeAngles(t), kFps);
   for (const GaitEvent& e : r.events) {
-    EXPECT_LE(g.FramesOff(e.leg == "right", e.event == "heel_strike", e.time_s,
-                          kFps),
-              1.0)
+    EXPECT_LE(
+        g.FramesOff(e.leg == "right", e.event == "heel_strike", e.time_s, kFps),
+        1.0)
         << e.leg << " " << e.event << " " << e.frame;
   }
   for (const GaitCycle& c : r.cycles) {

@@ -49,8 +49,9 @@ inline Eigen::Vector3d HandGaitPoint(const HandGait& g, bool right,
     lift = 0.1 * std::sin(M_PI * w);
   }
   const double side = right ? 0.1 : -0.1;  // z is to the right
-  const Eigen::Vector3d ankle(g.stride_m * (n - 1 + s + phi) + 0.35 * g.stride_m,
-                              g.ankle_height + lift, side);
+  const Eigen::Vector3d ankle(
+      g.stride_m * (n - 1 + s + phi) + 0.35 * g.stride_m, g.ankle_height + lift,
+      side);
   const Eigen::Vector3d waist(v * t, g.waist_height, side);
   if (std::string(joint) == "ankle") return ankle;
   if (std::string(joint) == "waist") return waist;
@@ -62,8 +63,8 @@ inline Eigen::Vector3d HandGaitPoint(const HandGait& g, bool right,
       (g.thigh * g.thigh - g.shank * g.shank + len * len) / (2 * len);
   const double h = std::sqrt(std::max(0.0, g.thigh * g.thigh - a * a));
   const Eigen::Vector3d along = d.normalized();
-  Eigen::Vector3d forward = Eigen::Vector3d::UnitX() -
-                            along.dot(Eigen::Vector3d::UnitX()) * along;
+  Eigen::Vector3d forward =
+      Eigen::Vector3d::UnitX() - along.dot(Eigen::Vector3d::UnitX()) * along;
   forward.normalize();
   return waist + a * along + h * forward;
 }

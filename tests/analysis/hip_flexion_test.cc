@@ -13,17 +13,27 @@
 namespace coplanar {
 namespace {
 
-const Eigen::Vector3d kX = Eigen::Vector3d::UnitX(), kY = Eigen::Vector3d::UnitY();
+const Eigen::Vector3d kX = Eigen::Vector3d::UnitX(),
+                      kY = Eigen::Vector3d::UnitY();
 
 TEST(HipFlexionDeg, SignedFromTheDownwardVerticalInTheSagittalPlane) {
   const Eigen::Vector3d waist(0, 1, 0);
   const double a = 25 * M_PI / 180;
   // Knee ahead: flexion; behind: extension (negative); sideways: none.
-  EXPECT_NEAR(HipFlexionDeg(waist, waist + Eigen::Vector3d(std::sin(a), -std::cos(a), 0), kX, kY), 25, 1e-9);
-  EXPECT_NEAR(HipFlexionDeg(waist, waist + Eigen::Vector3d(-std::sin(a), -std::cos(a), 0.2), kX, kY), -25, 1e-9);
-  EXPECT_TRUE(std::isnan(HipFlexionDeg(waist, waist + Eigen::Vector3d(0.1, -0.1, 0.9), kX, kY)));
+  EXPECT_NEAR(
+      HipFlexionDeg(
+          waist, waist + Eigen::Vector3d(std::sin(a), -std::cos(a), 0), kX, kY),
+      25, 1e-9);
+  EXPECT_NEAR(
+      HipFlexionDeg(waist,
+                    waist + Eigen::Vector3d(-std::sin(a), -std::cos(a), 0.2),
+                    kX, kY),
+      -25, 1e-9);
+  EXPECT_TRUE(std::isnan(
+      HipFlexionDeg(waist, waist + Eigen::Vector3d(0.1, -0.1, 0.9), kX, kY)));
   EXPECT_TRUE(std::isnan(HipFlexionDeg(waist, waist, kX, kY)));
-  EXPECT_TRUE(std::isnan(HipFlexionDeg(waist, Eigen::Vector3d::Constant(NAN), kX, kY)));
+  EXPECT_TRUE(
+      std::isnan(HipFlexionDeg(waist, Eigen::Vector3d::Constant(NAN), kX, kY)));
 }
 
 TEST(AddHipFlexion, HandMadeWalkAndItsMotColumns) {
@@ -37,19 +47,23 @@ TEST(AddHipFlexion, HandMadeWalkAndItsMotColumns) {
     double lo = 1e9, hi = -1e9;
     for (size_t i = 0; i < leg.hip_flexion_deg.size(); ++i) {
       const Eigen::Vector3d d = k->world[i] - w->world[i];
-      ASSERT_NEAR(leg.hip_flexion_deg[i], std::atan2(d.x(), -d.y()) * 180 / M_PI, 1e-9);
+      ASSERT_NEAR(leg.hip_flexion_deg[i],
+                  std::atan2(d.x(), -d.y()) * 180 / M_PI, 1e-9);
       lo = std::min(lo, leg.hip_flexion_deg[i]);
       hi = std::max(hi, leg.hip_flexion_deg[i]);
     }
     EXPECT_GT(hi - lo, 15) << leg.leg;  // the thigh swings
-    EXPECT_GT(hi, 15) << leg.leg;        // forward of the waist: flexion
+    EXPECT_GT(hi, 15) << leg.leg;       // forward of the waist: flexion
   }
   testing::TempDir dir("mot");
   WriteMot(dir / "angles.mot", angles);
   const std::string text = testing::ReadText(dir / "angles.mot");
-  EXPECT_NE(text.find("nColumns=5\n"), std::string::npos) << text.substr(0, 200);
-  EXPECT_NE(text.find("time\tknee_angle_r\tknee_angle_l\thip_flexion_r\thip_flexion_l\n"),
-            std::string::npos);
+  EXPECT_NE(text.find("nColumns=5\n"), std::string::npos)
+      << text.substr(0, 200);
+  EXPECT_NE(
+      text.find(
+          "time\tknee_angle_r\tknee_angle_l\thip_flexion_r\thip_flexion_l\n"),
+      std::string::npos);
 }
 
 // The definition on a real gait lab trial: Plug-in Gait's hip flexion
@@ -80,7 +94,10 @@ TEST(HipFlexionDeg, PlugInGaitThighAngleIsHipFlexionMinusPelvicTilt) {
       ++n;
     }
   }
-  std::printf("[hip] PiG: |thigh angle - (hip flexion - pelvic tilt)| mean %.2f max %.2f deg over %d frames\n", sum / n, worst, n);
+  std::printf(
+      "[hip] PiG: |thigh angle - (hip flexion - pelvic tilt)| mean %.2f max "
+      "%.2f deg over %d frames\n",
+      sum / n, worst, n);
   EXPECT_LT(sum / n, 2.0);
   EXPECT_LT(worst, 5.0);
 }

@@ -35,13 +35,15 @@ TEST(EstimateWorldFrame, RecoversFloorAxesAndCameraPose) {
   Trajectories3D t = testing::MakeHandGait(200, 60.0, g);
   const SideCamera cam(10);
   for (JointTrajectory& j : t.joints) {
-    for (size_t i = 0; i < j.camera.size(); ++i) j.camera[i] = cam.ToCamera(j.world[i]);
+    for (size_t i = 0; i < j.camera.size(); ++i)
+      j.camera[i] = cam.ToCamera(j.world[i]);
   }
   WorldFrameOptions o;
   o.ankle_height = g.ankle_height;
   const WorldFrame f = EstimateWorldFrame(t, o);
   ASSERT_TRUE(f.valid) << f.note;
-  const Eigen::Matrix3d est_from_true = f.world_from_camera * cam.camera_from_world;
+  const Eigen::Matrix3d est_from_true =
+      f.world_from_camera * cam.camera_from_world;
   EXPECT_LT((est_from_true - Eigen::Matrix3d::Identity()).norm(), 1e-6)
       << est_from_true;
   EXPECT_NEAR(f.camera_height, 1.0, 1e-6);

@@ -60,7 +60,10 @@ void BM_Decode(benchmark::State& state) {  // decoding alone
   }
   state.SetItemsProcessed(frames);
 }
-BENCHMARK(BM_Decode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_Decode)
+    ->Arg(720)
+    ->Arg(1080)
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 void BM_TrackVideo(benchmark::State& state) {

@@ -89,8 +89,9 @@ std::string LoadError(const std::string& path) {
 
 TEST(Camera, RationalModelWithNonZeroK4IsRefusedNamingTheKey) {
   testing::TempDir dir("camera");
-  testing::WriteText(dir / "rational.yml",
-                     CameraYaml("", "-0.2, 0.05, 0., 0., 0.01, 0.3, 0.02, 0.", 8));
+  testing::WriteText(
+      dir / "rational.yml",
+      CameraYaml("", "-0.2, 0.05, 0., 0., 0.01, 0.3, 0.02, 0.", 8));
   std::string error = LoadError(dir / "rational.yml");
   ASSERT_FALSE(error.empty()) << "8 coefficients were read as 5";
   EXPECT_NE(error.find("rational.yml"), std::string::npos) << error;
@@ -103,9 +104,9 @@ TEST(Camera, RationalFileWithZeroExtraTermsLoadsAndRoundTrips) {
   // calibrateCamera with CALIB_RATIONAL_MODEL off but an 8-vector output
   // (k4..k6 = 0) is the 5-coefficient model: it must load and project back.
   testing::TempDir dir("camera");
-  testing::WriteText(dir / "rational0.yml",
-                     CameraYaml("", "-0.2, 0.05, 0.001, -0.001, 0.01, 0., 0., 0.",
-                                8));
+  testing::WriteText(
+      dir / "rational0.yml",
+      CameraYaml("", "-0.2, 0.05, 0.001, -0.001, 0.01, 0., 0., 0.", 8));
   Camera camera = Camera::Load(dir / "rational0.yml");
   EXPECT_DOUBLE_EQ(camera.distortion[4], 0.01);
   for (double x : {-0.6, 0.0, 0.5}) {
@@ -122,15 +123,17 @@ TEST(Camera, FisheyeFilesAreRefusedNamingTheKey) {
   testing::TempDir dir("camera");
   // OpenCV's calibration sample: 4 coefficients (k1..k4 of the fisheye
   // model) that would otherwise read as k1 k2 p1 p2.
-  testing::WriteText(dir / "fisheye.yml",
-                     CameraYaml("fisheye_model: 1\n", "0.1, -0.02, 0.003, 0.", 4));
+  testing::WriteText(
+      dir / "fisheye.yml",
+      CameraYaml("fisheye_model: 1\n", "0.1, -0.02, 0.003, 0.", 4));
   std::string error = LoadError(dir / "fisheye.yml");
   EXPECT_NE(error.find("fisheye.yml"), std::string::npos) << error;
   EXPECT_NE(error.find("'fisheye_model'"), std::string::npos) << error;
   EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   // The same sample's standard-model output (fisheye_model: 0) loads.
-  testing::WriteText(dir / "standard.yml",
-                     CameraYaml("fisheye_model: 0\n", "0.1, -0.02, 0.003, 0.", 4));
+  testing::WriteText(
+      dir / "standard.yml",
+      CameraYaml("fisheye_model: 0\n", "0.1, -0.02, 0.003, 0.", 4));
   EXPECT_EQ(LoadError(dir / "standard.yml"), "");
   // The ROS / Kalibr spelling.
   testing::WriteText(dir / "equidistant.yml",

@@ -87,10 +87,10 @@ TEST(Reliability, Case01_OutOfBoundsOptionsAreExitTwoNamingTheFlag) {
   testing::TempDir dir("bounds");
   const std::string solve = "solve " + clip.tracks() + " --camera " +
                             clip.camera() + " --out " + (dir / "out") + " ";
-  const std::string run = "run " + clip.video() + " --out " + (dir / "out") +
-                          " --no-overlay ";
-  const std::string track = "track " + clip.video() + " --out " +
-                            (dir / "out") + " ";
+  const std::string run =
+      "run " + clip.video() + " --out " + (dir / "out") + " --no-overlay ";
+  const std::string track =
+      "track " + clip.video() + " --out " + (dir / "out") + " ";
   struct Case {
     std::string args, flag;
   };
@@ -136,7 +136,8 @@ TEST(Reliability, Case11_CheckMessagesNameTheFlagNotTheField) {
   const SmallClip& clip = Clip();
   testing::TempDir dir("fields");
   // Within the flag's bounds, refused by the solver's own Check().
-  for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
+  for (const auto& [args, flag] :
+       std::vector<std::pair<std::string, std::string>>{
            {"--window-min 3 --window-overlap 5", "--window-overlap"},
            {"--links waist-waist", "--links"}}) {
     const auto r = testing::RunCoplanar("solve " + clip.tracks() +
@@ -209,9 +210,9 @@ TEST(Reliability, Case02_EveryWriterReportsAFullDiskNamingTheFile) {
 TEST(Reliability, Case02_PrintedResultsOnAFullDiskAreExitTwo) {
   const SmallClip& clip = Clip();
   EXPECT_EQ(testing::RunCoplanar("probe " + clip.video()).exit_code, 0);
-  EXPECT_EQ(testing::RunCoplanar("probe " + clip.video() + " > /dev/full")
-                .exit_code,
-            2);
+  EXPECT_EQ(
+      testing::RunCoplanar("probe " + clip.video() + " > /dev/full").exit_code,
+      2);
 }
 
 // A small tmpfs (the test runs as root in CI's container; skipped where
@@ -239,11 +240,11 @@ TEST(Reliability, Case02_FullDiskIsExitTwoNamingTheFileAndLeavesNothing) {
   SmallDisk disk(dir / "disk", "8k");
   if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here";
   for (const std::string& command :
-       {"track " + clip.video(),
-        "run " + clip.video() + " --camera " + clip.camera() + " --markers " +
-            clip.markers()}) {
-    const auto r = testing::RunCoplanar(command + " --out " + (dir / "disk/out") +
-                                        " --quiet");
+       {"track " + clip.video(), "run " + clip.video() + " --camera " +
+                                     clip.camera() + " --markers " +
+                                     clip.markers()}) {
+    const auto r = testing::RunCoplanar(command + " --out " +
+                                        (dir / "disk/out") + " --quiet");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find(dir / "disk/"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("No space left on device"), std::string::npos)
@@ -276,8 +277,8 @@ TEST(Reliability, Case04_SecondRunOnTheSameOutIsRefusedWhileTheFirstRuns) {
                             clip.camera() + " --out " + (dir / "out") +
                             " --quiet";
   // The lock another run holds: flock on the lock file beside the folder.
-  const int fd = ::open((dir / ".out.coplanar-lock").c_str(),
-                        O_RDWR | O_CREAT, 0644);
+  const int fd =
+      ::open((dir / ".out.coplanar-lock").c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(::flock(fd, LOCK_EX), 0);
   const auto locked = testing::RunCoplanar(solve);
@@ -295,9 +296,9 @@ TEST(Reliability, Case04_SecondRunOnTheSameOutIsRefusedWhileTheFirstRuns) {
 TEST(Reliability, Case05_InputInsideOutIsRefusedAndKept) {
   const SmallClip& clip = Clip();
   const auto before = Snapshot(clip.dir);
-  const auto r = testing::RunCoplanar("run " + clip.video() + " --camera " +
-                                      clip.camera() + " --out " + clip.dir +
-                                      " --quiet");
+  const auto r =
+      testing::RunCoplanar("run " + clip.video() + " --camera " +
+                           clip.camera() + " --out " + clip.dir + " --quiet");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("inside the output folder"), std::string::npos)
       << r.output;
@@ -308,9 +309,9 @@ TEST(Reliability, Case05_FolderOfUserFilesIsRefusedUntouched) {
   const SmallClip& clip = Clip();
   testing::TempDir dir("userfiles");
   testing::WriteText(dir / "notes.txt", "mine");
-  const auto r = testing::RunCoplanar("solve " + clip.tracks() + " --camera " +
-                                      clip.camera() + " --out " + dir.str() +
-                                      " --quiet");
+  const auto r =
+      testing::RunCoplanar("solve " + clip.tracks() + " --camera " +
+                           clip.camera() + " --out " + dir.str() + " --quiet");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("'notes.txt'"), std::string::npos) << r.output;
   EXPECT_EQ(testing::ReadText(dir / "notes.txt"), "mine");
@@ -326,7 +327,8 @@ pid_t Spawn(const std::vector<std::string>& args) {
     ::dup2(null, 1);
     ::dup2(null, 2);
     std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    for (const std::string& a : args)
+      argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     ::execv(argv[0], argv.data());
     ::_exit(127);
@@ -347,14 +349,14 @@ TEST(Reliability, Case06_InterruptAtRandomMomentsKeepsThePreviousResult) {
   testing::TempDir dir("signals");
   const std::string out = dir / "result";
   const std::vector<std::string> args = {
-      COPLANAR_BINARY, "run",      clip.video(),   "--camera", clip.camera(),
-      "--markers",     clip.markers(), "--out", out, "--quiet"};
+      COPLANAR_BINARY, "run",          clip.video(), "--camera", clip.camera(),
+      "--markers",     clip.markers(), "--out",      out,        "--quiet"};
   // The previous result, and how long a whole run takes.
   const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(Wait(Spawn(args)), 0);
-  const double run_s = std::chrono::duration<double>(
-                           std::chrono::steady_clock::now() - start)
-                           .count();
+  const double run_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   auto previous = Snapshot(out);
   ASSERT_TRUE(previous.count("overlay.mp4"));
   std::mt19937 random(15);  // seeded: the same moments every time
@@ -375,8 +377,8 @@ TEST(Reliability, Case06_InterruptAtRandomMomentsKeepsThePreviousResult) {
     } else {
       ++interrupted;
       EXPECT_EQ(code, 128 + signal) << "attempt " << attempt;
-      EXPECT_TRUE(now == previous) << "attempt " << attempt
-                                   << ": the previous result changed";
+      EXPECT_TRUE(now == previous)
+          << "attempt " << attempt << ": the previous result changed";
     }
     // Nothing beside the result: no staging folder, lock or temporary.
     EXPECT_EQ(testing::CountEntries(dir.str()), 1) << "attempt " << attempt;
@@ -390,8 +392,8 @@ TEST(Reliability, Case06_InterruptedFirstRunLeavesNoFolderNorParents) {
   const SmallClip& clip = Clip();
   testing::TempDir dir("signal-new");
   const std::vector<std::string> args = {
-      COPLANAR_BINARY, "run", clip.video(), "--camera", clip.camera(),
-      "--out", dir / "a/b/out", "--quiet"};
+      COPLANAR_BINARY, "run",   clip.video(),    "--camera",
+      clip.camera(),   "--out", dir / "a/b/out", "--quiet"};
   const pid_t pid = Spawn(args);
   // Until the run has made its staging folder: then it is mid-run.
   while (!fs::exists(dir / "a/b")) std::this_thread::yield();
@@ -459,9 +461,8 @@ TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
 TEST(Reliability, Case05_RunWithoutOverlayLeavesNoStaleVideo) {
   const SmallClip& clip = Clip();
   testing::TempDir dir("stale");
-  const std::string run = "run " + clip.video() + " --camera " +
-                          clip.camera() + " --out " + (dir / "out") +
-                          " --quiet";
+  const std::string run = "run " + clip.video() + " --camera " + clip.camera() +
+                          " --out " + (dir / "out") + " --quiet";
   ASSERT_EQ(testing::RunCoplanar(run).exit_code, 0);
   ASSERT_TRUE(fs::exists(dir / "out/overlay.mp4"));
   const auto r = testing::RunCoplanar(run + " --no-overlay");
@@ -496,19 +497,18 @@ TEST(Reliability, Case09_CutVideoIsAnErrorUnlessAllowed) {
   // probe gives the same words as a warning.
   const auto probe = testing::RunCoplanar("probe --count " + fast);
   EXPECT_EQ(probe.exit_code, 0) << probe.output;
-  EXPECT_NE(probe.output.find("warning: " + fast +
-                              ": truncated or damaged video"),
-            std::string::npos)
+  EXPECT_NE(
+      probe.output.find("warning: " + fast + ": truncated or damaged video"),
+      std::string::npos)
       << probe.output;
   const auto allowed = testing::RunCoplanar("run " + fast + common +
                                             (dir / "b") + " --allow-truncated");
-  EXPECT_NE(allowed.output.find("warning: " + fast +
-                                ": truncated or damaged video"),
-            std::string::npos)
+  EXPECT_NE(
+      allowed.output.find("warning: " + fast + ": truncated or damaged video"),
+      std::string::npos)
       << allowed.output;
   if (allowed.exit_code == 0) {
-    const Json summary =
-        Json::Parse(testing::ReadText(dir / "b/summary.json"));
+    const Json summary = Json::Parse(testing::ReadText(dir / "b/summary.json"));
     const Json* video = summary.Get("video");
     ASSERT_TRUE(video);
     EXPECT_TRUE(video->Get("truncated")->boolean());
@@ -548,9 +548,9 @@ TEST(Reliability, Case10_BadMarkerSetsAndCamerasAreExitTwoNamingTheProblem) {
   for (const Case& c : markers) {
     const std::string path = dir / (c.name + ".yml");
     testing::WriteText(path, c.markers);
-    const auto r = testing::RunCoplanar("track " + clip.video() +
-                                        " --markers " + path + " --out " +
-                                        (dir / "out"));
+    const auto r =
+        testing::RunCoplanar("track " + clip.video() + " --markers " + path +
+                             " --out " + (dir / "out"));
     EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
     EXPECT_EQ(Lines(r.output), 1) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
@@ -588,16 +588,16 @@ TEST(Reliability, Case11_TrackFileMessagesSayWhatIsThere) {
       {"frame-2^32+5", header + "4294967301,right,knee,1,2,detected\n",
        "'4294967301' is out of range"},
       {"inf", header + "0,right,knee,inf,2,detected\n", "('inf', '2')"},
-      {"long-number", header + "0,right,knee," + std::string(309, '9') +
-                          "x,2,detected\n",
+      {"long-number",
+       header + "0,right,knee," + std::string(309, '9') + "x,2,detected\n",
        "..."},
   };
   for (const Case& c : cases) {
     const std::string path = dir / (c.name + ".csv");
     testing::WriteText(path, c.csv);
-    const auto r = testing::RunCoplanar("solve " + path + " --camera " +
-                                        clip.camera() + " --out " +
-                                        (dir / "out"));
+    const auto r =
+        testing::RunCoplanar("solve " + path + " --camera " + clip.camera() +
+                             " --out " + (dir / "out"));
     EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos)
         << c.name << ": " << r.output;
@@ -611,9 +611,9 @@ TEST(Reliability, Case11_TrackFileMessagesSayWhatIsThere) {
                                         " --out " + (dir / "bom") + " --quiet");
   EXPECT_EQ(bom.exit_code, 0) << bom.output;
   // A folder is a folder, not an empty file.
-  const auto folder = testing::RunCoplanar("solve " + dir.str() + " --camera " +
-                                           clip.camera() + " --out " +
-                                           (dir / "out"));
+  const auto folder =
+      testing::RunCoplanar("solve " + dir.str() + " --camera " + clip.camera() +
+                           " --out " + (dir / "out"));
   EXPECT_EQ(folder.exit_code, 2);
   EXPECT_NE(folder.output.find("is a folder"), std::string::npos)
       << folder.output;
@@ -624,9 +624,9 @@ TEST(Reliability, Case11_NonUtf8PathGivesValidJson) {
   testing::TempDir dir("utf8");
   const std::string video = dir / "clip-\xff\xfe.mp4";
   fs::copy_file(clip.video(), video);
-  const auto r = testing::RunCoplanar("run '" + video + "' --camera " +
-                                      clip.camera() + " --out " +
-                                      (dir / "out") + " --no-overlay --quiet");
+  const auto r =
+      testing::RunCoplanar("run '" + video + "' --camera " + clip.camera() +
+                           " --out " + (dir / "out") + " --no-overlay --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json summary = Json::Parse(testing::ReadText(dir / "out/summary.json"));
   const Json* input = summary.Get("input");
@@ -664,7 +664,8 @@ TEST(FuzzRegression, EveryKeptFindingIsAnInputErrorOrParses) {
   };
   int inputs = 0;
   for (const auto& [target, run] : parse) {
-    const std::string dir = std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/" + target;
+    const std::string dir =
+        std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/" + target;
     if (!fs::exists(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir)) {
       ++inputs;

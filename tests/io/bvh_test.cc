@@ -45,9 +45,12 @@ struct Bvh {
         if (ch == "Xposition") local.x() += v;
         if (ch == "Yposition") local.y() += v;
         if (ch == "Zposition") local.z() += v;
-        if (ch == "Xrotation") r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX());
-        if (ch == "Yrotation") r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY());
-        if (ch == "Zrotation") r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ());
+        if (ch == "Xrotation")
+          r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX());
+        if (ch == "Yrotation")
+          r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY());
+        if (ch == "Zrotation")
+          r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ());
       }
       const int p = joints[j].parent;
       pos[j] = p < 0 ? local : pos[p] + rot[p] * local;
@@ -97,7 +100,7 @@ Bvh ParseBvh(const std::string& path) {
       break;
     }
   }
-  in >> word >> b.frames;  // Frames:
+  in >> word >> b.frames;              // Frames:
   in >> word >> word >> b.frame_time;  // Frame Time:
   size_t channels = 0;
   for (const BvhJoint& j : b.joints) channels += j.channels.size();
@@ -133,7 +136,8 @@ TEST(WriteBvh, JointPositionsRecomputedFromTheFileMatchThePoints) {
     JointTrajectory* k = t.Find(leg, "knee");
     JointTrajectory* a = t.Find(leg, "ankle");
     for (int i = 0; i < 40; ++i) {
-      a->world[i] = k->world[i] + 0.42 * (a->world[i] - k->world[i]).normalized();
+      a->world[i] =
+          k->world[i] + 0.42 * (a->world[i] - k->world[i]).normalized();
     }
   }
   t.Find("left", "knee")->world[7] = Eigen::Vector3d::Constant(NAN);  // a gap
@@ -153,7 +157,8 @@ TEST(WriteBvh, JointPositionsRecomputedFromTheFileMatchThePoints) {
     const auto p = b.Positions(f);
     for (const std::string leg : {"right", "left"}) {
       const std::string prefix = leg == "right" ? "R_" : "L_";
-      if (leg == "left" && f == 7) continue;  // the gap holds a neighbour's pose
+      if (leg == "left" && f == 7)
+        continue;  // the gap holds a neighbour's pose
       for (const auto& [joint, name] : std::map<std::string, std::string>{
                {"waist", "Hip"}, {"knee", "Knee"}, {"ankle", "Ankle"}}) {
         const Eigen::Vector3d want = t.Find(leg, joint)->world[f];

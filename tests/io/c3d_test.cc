@@ -56,8 +56,7 @@ TEST(ReadC3dFile, IntelFloatPlugInGaitFile) {
   ASSERT_EQ(f.events.size(), 12u);
   EXPECT_EQ(f.events[0].label, "Foot Strike");
   EXPECT_EQ(f.events[0].context, "Left");
-  EXPECT_EQ(f.events[0].description,
-            "The instant the heel strikes the ground");
+  EXPECT_EQ(f.events[0].description, "The instant the heel strikes the ground");
   EXPECT_NEAR(f.events[0].time_s, 7.85, 1e-5);
   EXPECT_EQ(f.events[11].label, "Foot Off");
   EXPECT_EQ(f.events[11].context, "Right");
@@ -156,9 +155,9 @@ TEST(ReadC3dFile, BadFilesAreInputErrorsNamingTheFile) {
   testing::WriteText(dir / "key.c3d", bad_key);
   testing::WriteText(dir / "proc.c3d", bad_processor);
   testing::WriteText(dir / "cut.c3d", real.substr(0, 1024 + 100));
-  for (const std::string& p : {dir / "short.c3d", dir / "key.c3d",
-                               dir / "proc.c3d", dir / "cut.c3d",
-                               dir / "missing.c3d"}) {
+  for (const std::string& p :
+       {dir / "short.c3d", dir / "key.c3d", dir / "proc.c3d", dir / "cut.c3d",
+        dir / "missing.c3d"}) {
     try {
       const C3dFile f = ReadC3dFile(p);
       // A cut file may keep its header and parameters: then no frames.
@@ -243,8 +242,8 @@ TEST(WriteC3dFile, ReadsBackPointsGapsLabelsRateAndEvents) {
 
 TEST(WriteC3dFile, ZeroEventsZeroFramesAndManyLabelsStayReadable) {
   testing::TempDir dir("c3d");
-  for (const C3dFile& c : {MakeFile(10, 3), MakeFile(0, 6), MakeFile(0, 0),
-                           MakeFile(4, 300)}) {
+  for (const C3dFile& c :
+       {MakeFile(10, 3), MakeFile(0, 6), MakeFile(0, 0), MakeFile(4, 300)}) {
     WriteC3dFile(dir / "t.c3d", c);
     const C3dFile r = ReadC3dFile(dir / "t.c3d");
     ExpectSame(c, r);

@@ -75,9 +75,8 @@ inline OpenSimTrc ReadTrcAsTrcFileAdapter(const std::string& path) {
     return r;
   }
   const std::vector<std::string> expected_keys = {
-      "DataRate", "CameraRate",         "NumFrames",    "NumMarkers",
-      "Units",    "OrigDataRate",       "OrigDataStartFrame",
-      "OrigNumFrames"};
+      "DataRate", "CameraRate",   "NumFrames",          "NumMarkers",
+      "Units",    "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"};
   auto keys = next_line();
   EraseEmpty(&keys);
   if (keys != expected_keys) {

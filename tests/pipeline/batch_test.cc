@@ -2,6 +2,8 @@
 // stopping the others, reruns skip what is done, and shards (run here with
 // GNU parallel, as a user spreads them over machines) add up to the
 // unsharded batch with no clip run twice.
+#include "coplanar/pipeline/batch.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
-#include "coplanar/pipeline/batch.h"
 #include "pipeline/pipeline_test_util.h"
 
 namespace coplanar {
@@ -77,15 +78,16 @@ struct Batch {
 TEST(BatchCommand, RunsEveryClipListsFailuresAndSkipsDoneClipsOnRerun) {
   Batch batch;
   const std::string out = batch.dir / "out";
-  const auto first = testing::RunCoplanar("batch " + batch.manifest + " --out " +
-                                          out + " -j 2 -- --no-overlay");
+  const auto first = testing::RunCoplanar(
+      "batch " + batch.manifest + " --out " + out + " -j 2 -- --no-overlay");
   EXPECT_EQ(first.exit_code, 3) << first.output;  // some clips failed
   const auto rows = BatchRows(out + "/batch.csv");
   ASSERT_EQ(rows.size(), 12u);
   EXPECT_EQ(CountStatus(rows, "done"), 10);
   EXPECT_EQ(CountStatus(rows, "failed"), 2);
   ASSERT_TRUE(rows.count("broken") && rows.count("missing"));
-  EXPECT_NE(rows.at("broken").find("broken.mp4: not a video"), std::string::npos)
+  EXPECT_NE(rows.at("broken").find("broken.mp4: not a video"),
+            std::string::npos)
       << rows.at("broken");
   EXPECT_NE(rows.at("missing").find("missing.mp4"), std::string::npos);
   for (const auto& [clip, row] : rows) {
@@ -96,8 +98,8 @@ TEST(BatchCommand, RunsEveryClipListsFailuresAndSkipsDoneClipsOnRerun) {
   }
   EXPECT_TRUE(rows.count("batch-0_clip_5") && rows.count("batch-20_clip"));
 
-  const auto again = testing::RunCoplanar("batch " + batch.manifest + " --out " +
-                                          out + " -- --no-overlay");
+  const auto again = testing::RunCoplanar("batch " + batch.manifest +
+                                          " --out " + out + " -- --no-overlay");
   EXPECT_EQ(again.exit_code, 3);
   EXPECT_NE(again.output.find("ran 2, skipped 10 already done"),
             std::string::npos)
@@ -112,11 +114,11 @@ TEST(BatchCommand, ShardsUnderGnuParallelAddUpToTheWholeBatch) {
   testing::RunCoplanar("batch " + batch.manifest + " --out " + whole +
                        " --quiet -- --no-overlay");
   // Three shards at once into one folder, as three machines sharing it.
-  const std::string command =
-      "parallel --will-cite " + std::string(COPLANAR_BINARY) + " batch " +
-      batch.manifest + " --out " + sharded +
-      " --shard {}/3 -- --no-overlay ::: 0 1 2 > " + (batch.dir / "shards.log") +
-      " 2>&1";
+  const std::string command = "parallel --will-cite " +
+                              std::string(COPLANAR_BINARY) + " batch " +
+                              batch.manifest + " --out " + sharded +
+                              " --shard {}/3 -- --no-overlay ::: 0 1 2 > " +
+                              (batch.dir / "shards.log") + " 2>&1";
   const int status = std::system(command.c_str());
   EXPECT_NE(status, 0);  // the shards holding the broken clips say so
   EXPECT_EQ(BatchRows(sharded + "/batch.csv"), BatchRows(whole + "/batch.csv"));
@@ -140,8 +142,9 @@ TEST(BatchCommand, ShardsUnderGnuParallelAddUpToTheWholeBatch) {
 TEST(BatchCommand, BadShardIsAOneLineErrorNamingTheFlag) {
   Batch batch;
   for (const char* shard : {"3/3", "1", "-1/2", "a/b"}) {
-    const auto r = testing::RunCoplanar("batch " + batch.manifest + " --out " +
-                                        (batch.dir / "x") + " --shard " + shard);
+    const auto r =
+        testing::RunCoplanar("batch " + batch.manifest + " --out " +
+                             (batch.dir / "x") + " --shard " + shard);
     EXPECT_EQ(r.exit_code, 2) << shard;
     EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(batch.dir / "x")) << "nothing written on bad input";
@@ -163,10 +166,12 @@ TEST(BatchClips, NamesAreUniqueAndShardsPartitionTheList) {
   for (const BatchClip& c : clips) names.push_back(c.name);
   EXPECT_EQ(names, (std::vector<std::string>{"cam1_walk", "cam2_walk", "run",
                                              "run_2", "trial_7"}));
-  EXPECT_EQ(clips[0].video, dir / "cam1/walk.mp4") << "relative to the manifest";
+  EXPECT_EQ(clips[0].video, dir / "cam1/walk.mp4")
+      << "relative to the manifest";
   std::multiset<std::string> union_of_shards;
   for (int i = 0; i < 3; ++i) {
-    for (const BatchClip& c : ShardOf(clips, i, 3)) union_of_shards.insert(c.name);
+    for (const BatchClip& c : ShardOf(clips, i, 3))
+      union_of_shards.insert(c.name);
   }
   EXPECT_EQ(union_of_shards,
             std::multiset<std::string>(names.begin(), names.end()));

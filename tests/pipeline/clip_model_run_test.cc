@@ -5,8 +5,8 @@
 
 #include <array>
 #include <cmath>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "coplanar/io/eval.h"
@@ -24,15 +24,15 @@ std::string FileText(const std::string& path) {
 
 std::string RunArgs(const testing::Clip& clip, const std::string& out,
                     int seed) {
-  return "run " + clip.video() + " --camera " + clip.camera() +
-         " --markers " + clip.markers() + " --out " + out +
+  return "run " + clip.video() + " --camera " + clip.camera() + " --markers " +
+         clip.markers() + " --out " + out +
          " --clip-model --thigh-length 0.44 --no-overlay --no-report --quiet"
-         " --seed " + std::to_string(seed);
+         " --seed " +
+         std::to_string(seed);
 }
 
 const testing::Clip& Walk() {
-  return testing::MakeClip("clip-model-walk",
-                           testing::DefaultScenario(20, 60));
+  return testing::MakeClip("clip-model-walk", testing::DefaultScenario(20, 60));
 }
 
 TEST(ClipModelRun, RunAndSolveGiveTheSameTrajectories) {
@@ -46,8 +46,7 @@ TEST(ClipModelRun, RunAndSolveGiveTheSameTrajectories) {
       " --clip-model --thigh-length 0.44 --seed 1 --quiet");
   ASSERT_EQ(solve.exit_code, 0) << solve.output;
   const Trajectories3D a = ReadTrajectoriesCsv(dir / "run/trajectories.csv");
-  const Trajectories3D b =
-      ReadTrajectoriesCsv(dir / "solve/trajectories.csv");
+  const Trajectories3D b = ReadTrajectoriesCsv(dir / "solve/trajectories.csv");
   ASSERT_EQ(a.joints.size(), b.joints.size());
   int points = 0;
   for (const JointTrajectory& x : a.joints) {
@@ -59,8 +58,8 @@ TEST(ClipModelRun, RunAndSolveGiveTheSameTrajectories) {
       for (int i = 0; i < 3; ++i) {
         const double p = x.camera[f][i], q = y->camera[f][i];
         EXPECT_TRUE((std::isnan(p) && std::isnan(q)) || p == q)
-            << x.leg << " " << x.joint << " frame " << f << ": " << p
-            << " vs " << q;
+            << x.leg << " " << x.joint << " frame " << f << ": " << p << " vs "
+            << q;
       }
       if (x.sd.size() == x.camera.size() && y->sd.size() == y->camera.size()) {
         const double p = x.sd[f], q = y->sd[f];
@@ -104,9 +103,9 @@ TEST(ClipModelRun, SameSeedSameFilesAndSeedsAgree) {
       std::printf("seed %d %-5s P-MPJPE %.3f %% knee %.3f deg cover %.1f %%\n",
                   seed, m.leg.c_str(), m.pmpjpe_pct_thigh, m.knee_rmse_deg,
                   m.coverage_pct);
-      auto it = spread.try_emplace(m.leg, std::array<double, 4>{
-                                              1e9, -1e9, 1e9, -1e9})
-                    .first;
+      auto it =
+          spread.try_emplace(m.leg, std::array<double, 4>{1e9, -1e9, 1e9, -1e9})
+              .first;
       std::array<double, 4>& s = it->second;
       s[0] = std::min(s[0], m.pmpjpe_pct_thigh);
       s[1] = std::max(s[1], m.pmpjpe_pct_thigh);

@@ -7,8 +7,8 @@
 
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
-#include "coplanar/io/json.h"
 #include "coplanar/io/c3d.h"
+#include "coplanar/io/json.h"
 #include "coplanar/io/trc.h"
 #include "coplanar/video/video_reader.h"
 #include "coplanar/video/video_writer.h"
@@ -62,10 +62,12 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
       clip.markers() + " --out " + out.str() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::vector<std::string> files = {
-      "tracks2d.csv",     "trajectories.csv", "planes.csv",  "angles.csv",
-      "trajectories.trc", "summary.json",     "overlay.mp4", "animation.mp4",
-      "markers.yml",      "camera.yml",       "angles.mot",  "events.csv",
-      "cycles.csv",       "legs.bvh",         "report.html", "trajectories.c3d"};
+      "tracks2d.csv",    "trajectories.csv", "planes.csv",
+      "angles.csv",      "trajectories.trc", "summary.json",
+      "overlay.mp4",     "animation.mp4",    "markers.yml",
+      "camera.yml",      "angles.mot",       "events.csv",
+      "cycles.csv",      "legs.bvh",         "report.html",
+      "trajectories.c3d"};
   for (const std::string& f : files) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
@@ -97,7 +99,7 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
             {"leg", "window", "first_frame", "last_frame", "nx", "ny", "nz",
              "d", "rms_px", "normal_sd_deg"});
   CsvReader(out / "angles.csv", {"frame", "time_s", "leg", "knee_flexion_deg",
-                                  "knee_flexion_filtered_deg"});
+                                 "knee_flexion_filtered_deg"});
   CsvReader(out / "events.csv", {"leg", "event", "frame", "time_s"});
   CsvReader(out / "cycles.csv", {"leg", "percent", "knee_flexion_mean_deg",
                                  "knee_flexion_sd_deg", "cycles"});

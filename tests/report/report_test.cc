@@ -192,8 +192,8 @@ TEST(Report, PathsAreInTheFloorFrameWhenTheRunFoundOne) {
   testing::TempDir tmp("report-paths");
   const std::string dir = CopyResult(tmp);
   WriteReport(dir, tmp / "world.html");
-  const std::string world = SvgById(testing::ReadText(tmp / "world.html"),
-                                    "paths-side");
+  const std::string world =
+      SvgById(testing::ReadText(tmp / "world.html"), "paths-side");
   ASSERT_FALSE(world.empty());
   EXPECT_NE(world.find("walking direction"), std::string::npos);
   EXPECT_NE(world.find("above the floor"), std::string::npos);
@@ -202,8 +202,8 @@ TEST(Report, PathsAreInTheFloorFrameWhenTheRunFoundOne) {
   for (JointTrajectory& j : t.joints) j.world.clear();
   WriteTrajectoriesCsv(dir + "/trajectories.csv", t);
   WriteReport(dir, tmp / "camera.html");
-  const std::string camera = SvgById(testing::ReadText(tmp / "camera.html"),
-                                     "paths-side");
+  const std::string camera =
+      SvgById(testing::ReadText(tmp / "camera.html"), "paths-side");
   EXPECT_NE(camera.find("camera right"), std::string::npos);
   EXPECT_EQ(camera.find("walking direction"), std::string::npos);
 }

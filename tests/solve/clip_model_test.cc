@@ -3,16 +3,14 @@
 // against finite differences, its sds against the truth.
 #include "coplanar/solve/clip_model.h"
 
-#include <gtest/gtest.h>
-
 #include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <random>
 
 #include "../../src/solve/clip_residuals.h"
 #include "coplanar/core/error.h"
-
 #include "solve/scenario.h"
 
 namespace coplanar {
@@ -177,8 +175,8 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
     f[7] = 0.01 * u(random);
     f[8] = 0.01 * u(random);
   };
-  auto check = [&](const ceres::CostFunction& cost,
-                   std::vector<double*> blocks, const char* what) {
+  auto check = [&](const ceres::CostFunction& cost, std::vector<double*> blocks,
+                   const char* what) {
     ceres::NumericDiffOptions numeric;
     const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
     ceres::GradientChecker checker(&cost, no_manifolds, numeric);
@@ -212,11 +210,11 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
                                       clip::kFrameSize>(
               new clip::AngleAcceleration(d, 40.0, 150.0)),
           {f0, f1, f2}, "angle acceleration");
-    check(ceres::AutoDiffCostFunction<clip::HipAcceleration, 3,
-                                      clip::kFrameSize, clip::kFrameSize,
-                                      clip::kFrameSize>(
-              new clip::HipAcceleration(d, 4.4)),
-          {f0, f1, f2}, "hip acceleration");
+    check(
+        ceres::AutoDiffCostFunction<clip::HipAcceleration, 3, clip::kFrameSize,
+                                    clip::kFrameSize, clip::kFrameSize>(
+            new clip::HipAcceleration(d, 4.4)),
+        {f0, f1, f2}, "hip acceleration");
     check(ceres::AutoDiffCostFunction<clip::PlaneStep, 4, clip::kFrameSize,
                                       clip::kFrameSize>(
               new clip::PlaneStep(0.01, 0.005)),
@@ -225,17 +223,17 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
                                       clip::kFrameSize, 1>(
               new clip::Pelvis(0.02)),
           {f0, f1, width}, "pelvis");
-    check(ceres::AutoDiffCostFunction<clip::LengthDeviation, 2,
-                                      clip::kFrameSize>(
-              new clip::LengthDeviation(0.01)),
-          {f0}, "length deviation");
+    check(
+        ceres::AutoDiffCostFunction<clip::LengthDeviation, 2, clip::kFrameSize>(
+            new clip::LengthDeviation(0.01)),
+        {f0}, "length deviation");
     check(ceres::AutoDiffCostFunction<clip::OffsetPrior, 3, clip::kClipSize>(
               new clip::OffsetPrior(0.02)),
           {c0}, "offsets");
-    check(ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2,
-                                      clip::kClipSize>(
-              new clip::KneeMarkerPrior(0.02)),
-          {c0}, "knee marker offset");
+    check(
+        ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, clip::kClipSize>(
+            new clip::KneeMarkerPrior(0.02)),
+        {c0}, "knee marker offset");
     check(ceres::AutoDiffCostFunction<clip::EqualThighs, 1, clip::kClipSize,
                                       clip::kClipSize>(
               new clip::EqualThighs(0.01)),
@@ -251,9 +249,9 @@ TEST(ClipModel, OptionsCheckNamesTheField) {
     o.Check();
     FAIL() << "no throw";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(
-                  "ClipModelOptions.plane_turn_rate_sd_deg"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("ClipModelOptions.plane_turn_rate_sd_deg"),
+        std::string::npos)
         << e.what();
   }
 }
@@ -340,8 +338,8 @@ TEST(ClipModel, DriftingPredictionsAreNotMeasurements) {
     const int first = 40, last = 49;
     for (int f = first; f <= last; ++f) {
       m->status[f] = MarkerStatus::kPredicted;
-      m->pixel[f] = truth->pixel[f] +
-                    Eigen::Vector2d(50.0 * (f - first + 1) / 10.0, 0.0);
+      m->pixel[f] =
+          truth->pixel[f] + Eigen::Vector2d(50.0 * (f - first + 1) / 10.0, 0.0);
     }
     o.result = SolveTracks(o.tracks, o.truth.camera, s.solve);
     const double unit = TruthScale(o);
@@ -400,7 +398,8 @@ TEST(ClipModel, RowSdWeighsTheReprojection) {
   const double unweighted = moved_mm(NAN);
   const double weighted = moved_mm(5.0);
   EXPECT_GT(unweighted, 1.0);
-  std::printf("knee moved %.2f mm unweighted, %.2f mm weighted\n", unweighted, weighted);
+  std::printf("knee moved %.2f mm unweighted, %.2f mm weighted\n", unweighted,
+              weighted);
   EXPECT_LT(weighted, 0.5 * unweighted)
       << "weighted " << weighted << " mm, unweighted " << unweighted << " mm";
 }
@@ -454,9 +453,8 @@ TEST(ClipModel, RecordedWalkMeetsTheTargets) {
       {45, false, "left", 5.0, 2.5},   // 3.29 / 1.92 (windows 4.77 / 2.17)
   };
   for (const auto& b : bounds) {
-    const ScenarioOutcome o =
-        RunScenario(WithModel(testing::MocapClip(b.direction_deg,
-                                                 b.trochanter)));
+    const ScenarioOutcome o = RunScenario(
+        WithModel(testing::MocapClip(b.direction_deg, b.trochanter)));
     const LegMetrics& m = o.Leg(b.leg);
     const std::string what = std::string(b.leg) + " at " +
                              std::to_string(int(b.direction_deg)) + " deg" +

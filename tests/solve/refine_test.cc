@@ -142,12 +142,12 @@ TEST(Refine, FirstJointPriorFollowsTheAxisLine) {
     for (int f = 1; f < o.frames; f += 2) {
       model.origin[f] += Eigen::Vector2d(0.05 * L, -0.03 * L);
     }
-    RefineChain(c.pixels, o.camera, PlaneConstraint::kGeneral,
-                RefineOptions(), &model, &p);
+    RefineChain(c.pixels, o.camera, PlaneConstraint::kGeneral, RefineOptions(),
+                &model, &p);
     double worst = 0.0;
     for (int f = 1; f < o.frames; f += 2) {
-      worst = std::max(
-          worst, (model.Points(f)[0] - exact.Points(f)[0]).norm() / L);
+      worst =
+          std::max(worst, (model.Points(f)[0] - exact.Points(f)[0]).norm() / L);
     }
     return worst;
   };

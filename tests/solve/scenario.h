@@ -2,16 +2,16 @@
 // End-to-end accuracy scenarios for the solver alone: exact truth from
 // synth's GenerateTruth (no rendering), seeded Gaussian pixel noise on the
 // visible markers, hidden markers lost; SolveTracks; then the evaluation of
-// docs/reference.md "How quality is measured" (io/eval.h: one similarity alignment
-// per leg over the whole clip, P-MPJPE as % of the true thigh, knee-angle
-// RMSE without alignment, coverage).
+// docs/reference.md "How quality is measured" (io/eval.h: one similarity
+// alignment per leg over the whole clip, P-MPJPE as % of the true thigh,
+// knee-angle RMSE without alignment, coverage).
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -303,7 +303,8 @@ inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
   }
   const Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
   auto aligned = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3d(T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>());
+    return Eigen::Vector3d(T.topLeftCorner<3, 3>() * p +
+                           T.topRightCorner<3, 1>());
   };
   double sh = 0, sd = 0, kh = 0, kd = 0;
   const bool dump = std::getenv("COPLANAR_WAIST_DUMP") != nullptr;
@@ -311,7 +312,8 @@ inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
       o.truth.truth.Find(leg == "left" ? "right" : "left", "waist");
   // The truth's own pelvis prior: the foot of the perpendicular from the
   // true other waist onto the best plane through the leg's true points.
-  Eigen::Vector3d plane_n = Eigen::Vector3d::UnitZ(), plane_c = Eigen::Vector3d::Zero();
+  Eigen::Vector3d plane_n = Eigen::Vector3d::UnitZ(),
+                  plane_c = Eigen::Vector3d::Zero();
   {
     std::vector<Eigen::Vector3d> pts;
     for (int f = 0; f < o.tracks.num_frames(); ++f)
@@ -325,36 +327,46 @@ inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
       const Eigen::Vector3d ow = other_w->camera[f];
       const Eigen::Vector3d foot = ow - (ow - plane_c).dot(plane_n) * plane_n;
       const Eigen::Vector3d perr = foot - tru[0]->camera[f];
-      const Eigen::Vector3d th = (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
+      const Eigen::Vector3d th =
+          (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
       const Eigen::Vector3d tg = plane_n.cross(th).normalized();
-      std::printf("PRIOR %s f%3d truth-prior err along-thigh %6.1f tangential %6.1f mm\n",
-                  leg.c_str(), f, 1000 * perr.dot(th), 1000 * perr.dot(tg));
+      std::printf(
+          "PRIOR %s f%3d truth-prior err along-thigh %6.1f tangential %6.1f "
+          "mm\n",
+          leg.c_str(), f, 1000 * perr.dot(th), 1000 * perr.dot(tg));
     }
     if (dump) {
-      const Eigen::Vector3d err = aligned(est[0]->camera[f]) - tru[0]->camera[f];
+      const Eigen::Vector3d err =
+          aligned(est[0]->camera[f]) - tru[0]->camera[f];
       // Pelvis frame of the truth: across = far hip - near hip.
-      const Eigen::Vector3d thigh = (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
+      const Eigen::Vector3d thigh =
+          (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
       const Eigen::Vector3d across = (tru[0]->camera[f] - other_w->camera[f]);
       const Eigen::Vector3d n = across.normalized();
       const Eigen::Vector3d tang = n.cross(thigh).normalized();
-      std::printf("DUMP %s f%3d seen %d/%d/%d err along-thigh %6.1f tangential %6.1f normal %6.1f mm; knee err %6.2f truth knee %5.1f\n",
-                  leg.c_str(), f, trk[0]->status[f] == MarkerStatus::kDetected,
-                  trk[1]->status[f] == MarkerStatus::kDetected,
-                  trk[2]->status[f] == MarkerStatus::kDetected,
-                  1000 * err.dot(thigh), 1000 * err.dot(tang), 1000 * err.dot(n),
-                  KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f], est[2]->camera[f]) -
-                      KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f], tru[2]->camera[f]),
-                  KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f], tru[2]->camera[f]));
+      std::printf(
+          "DUMP %s f%3d seen %d/%d/%d err along-thigh %6.1f tangential %6.1f "
+          "normal %6.1f mm; knee err %6.2f truth knee %5.1f\n",
+          leg.c_str(), f, trk[0]->status[f] == MarkerStatus::kDetected,
+          trk[1]->status[f] == MarkerStatus::kDetected,
+          trk[2]->status[f] == MarkerStatus::kDetected, 1000 * err.dot(thigh),
+          1000 * err.dot(tang), 1000 * err.dot(n),
+          KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f],
+                         est[2]->camera[f]) -
+              KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
+                             tru[2]->camera[f]),
+          KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
+                         tru[2]->camera[f]));
     }
     const double d =
         1000.0 * (aligned(est[0]->camera[f]) - tru[0]->camera[f]).norm();
     const bool seen = trk[0]->status[f] == MarkerStatus::kDetected;
     (seen ? sd : sh) += d * d;
     ++(seen ? e.detected : e.hidden);
-    const double ke = KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f],
-                                     est[2]->camera[f]) -
-                      KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
-                                     tru[2]->camera[f]);
+    const double ke =
+        KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f],
+                       est[2]->camera[f]) -
+        KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f], tru[2]->camera[f]);
     const bool knee_seen = trk[1]->status[f] == MarkerStatus::kDetected;
     (knee_seen ? kd : kh) += ke * ke;
     ++(knee_seen ? e.knee_detected : e.knee_hidden);

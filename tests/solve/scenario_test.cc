@@ -273,9 +273,10 @@ TEST(SolverScenario, DISABLED_Explore) {
   const std::string w = what ? what : "";
   for (double d : {0.0, 20.0, 45.0}) {
     for (int variant = 0; variant < 3; ++variant) {
-      Scenario s = w.find("np") != std::string::npos
-                       ? testing::NonPlanarClip(d)
-                       : testing::MocapClip(d, w.find("hjc") == std::string::npos);
+      Scenario s =
+          w.find("np") != std::string::npos
+              ? testing::NonPlanarClip(d)
+              : testing::MocapClip(d, w.find("hjc") == std::string::npos);
       if (w.find("axis") != std::string::npos) {
         // The pelvis prior's line along the far leg's own normal (before)
         // and along the near leg's.

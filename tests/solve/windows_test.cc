@@ -172,11 +172,11 @@ TEST(SegmentVirtualPlanes, CostIsLinearInTheClipsLength) {
   auto fitted_frames_per_frame = [](int frames) {
     WindowOptions options;  // defaults: max_frames bounds a window
     long long fitted = 0;
-    const auto spans = SegmentVirtualPlanes(
-        frames, options.min_frames, options, [&](int a, int b, int) {
-          fitted += b - a + 1;
-          return 0.0;
-        });
+    const auto spans = SegmentVirtualPlanes(frames, options.min_frames, options,
+                                            [&](int a, int b, int) {
+                                              fitted += b - a + 1;
+                                              return 0.0;
+                                            });
     ExpectCovered(spans, frames);
     return double(fitted) / frames;
   };

@@ -14,7 +14,8 @@ namespace {
 int MarkerIndex(const SynthTruth& t, const std::string& leg,
                 const std::string& joint) {
   for (size_t m = 0; m < t.truth2d.markers.size(); ++m) {
-    if (t.truth2d.markers[m].leg == leg && t.truth2d.markers[m].joint == joint) {
+    if (t.truth2d.markers[m].leg == leg &&
+        t.truth2d.markers[m].joint == joint) {
       return static_cast<int>(m);
     }
   }
@@ -59,9 +60,9 @@ TEST(SynthScenes, RunningSwingLiftsTheAnkleAboveTheKnee) {
     for (const SynthPose::Leg& l : p.legs) {
       above += l.ankle.y() < l.knee.y();  // camera y is down
       const Eigen::Vector3d a = l.hip - l.knee, b = l.ankle - l.knee;
-      knee_max = std::max(knee_max,
-                          180 - std::acos(a.dot(b) / a.norm() / b.norm()) *
-                                    180 / M_PI);
+      knee_max =
+          std::max(knee_max, 180 - std::acos(a.dot(b) / a.norm() / b.norm()) *
+                                       180 / M_PI);
     }
   }
   EXPECT_GT(above, 2);

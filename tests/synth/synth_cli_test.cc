@@ -59,8 +59,8 @@ TEST(SynthCli, WaistAtHipCentreMovesOnlyTheWaistMedially) {
       "--quiet";
   const auto lateral =
       testing::RunCoplanar("synth --out " + (dir / "lateral") + common);
-  const auto medial = testing::RunCoplanar(
-      "synth --out " + (dir / "medial") + common + " --waist-at-hip-centre");
+  const auto medial = testing::RunCoplanar("synth --out " + (dir / "medial") +
+                                           common + " --waist-at-hip-centre");
   ASSERT_EQ(lateral.exit_code, 0) << lateral.output;
   ASSERT_EQ(medial.exit_code, 0) << medial.output;
   const Trajectories3D a = ReadTrajectoriesCsv(dir / "lateral/truth.csv");
@@ -76,25 +76,25 @@ TEST(SynthCli, WaistAtHipCentreMovesOnlyTheWaistMedially) {
     for (size_t f = 0; f < wa->camera.size(); ++f) {
       // The waist moves half a knee width (centimetres) relative to the
       // knee; the shank is untouched (the walker may be re-centred).
-      const double moved = ((wa->camera[f] - ka->camera[f]) -
-                            (wb->camera[f] - kb->camera[f]))
-                               .norm();
+      const double moved =
+          ((wa->camera[f] - ka->camera[f]) - (wb->camera[f] - kb->camera[f]))
+              .norm();
       EXPECT_GT(moved, 0.02) << leg << " frame " << f;
       EXPECT_LT(moved, 0.10) << leg << " frame " << f;
-      EXPECT_LT(((aa->camera[f] - ka->camera[f]) -
-                 (ab->camera[f] - kb->camera[f]))
-                    .norm(),
-                1e-4)  // 0.1 mm: the heading is taken from the waists
+      EXPECT_LT(
+          ((aa->camera[f] - ka->camera[f]) - (ab->camera[f] - kb->camera[f]))
+              .norm(),
+          1e-4)  // 0.1 mm: the heading is taken from the waists
           << leg;
     }
   }
   // The lateral waists are further apart than the hip joint centres.
-  const double lateral_width = (a.Find("right", "waist")->camera[0] -
-                                a.Find("left", "waist")->camera[0])
-                                   .norm();
-  const double medial_width = (b.Find("right", "waist")->camera[0] -
-                               b.Find("left", "waist")->camera[0])
-                                  .norm();
+  const double lateral_width =
+      (a.Find("right", "waist")->camera[0] - a.Find("left", "waist")->camera[0])
+          .norm();
+  const double medial_width =
+      (b.Find("right", "waist")->camera[0] - b.Find("left", "waist")->camera[0])
+          .norm();
   EXPECT_GT(lateral_width, medial_width + 0.04);
 }
 

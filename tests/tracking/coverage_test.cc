@@ -2,8 +2,8 @@
 // reaches the solver -- partly covered markers (an arm swinging over the
 // waist, the legs crossing), markers cut by the image border, walking at
 // 0/20/45 deg and running at 20/40 deg -- with partial markers measured
-// by their disc fit (DetectOptions::fit_partial). Each clip is rendered and tracked
-// once; its targets are separate tests so that each can be enabled when
+// by their disc fit (DetectOptions::fit_partial). Each clip is rendered and
+// tracked once; its targets are separate tests so that each can be enabled when
 // met. Each clip prints its scores. Targets still missed are DISABLED,
 // with the measured number beside them (run them with
 // --gtest_also_run_disabled_tests).
@@ -24,7 +24,7 @@
 namespace coplanar {
 namespace {
 
-constexpr double kMinRecall = 0.99;         // centre visible, <= 50 % covered
+constexpr double kMinRecall = 0.99;  // centre visible, <= 50 % covered
 constexpr double kMaxWholeRmsePx = 0.3;
 constexpr double kMaxPartialRmsePx[3] = {0.3, 0.5, 1.0};  // 0-10/10-25/25-50 %
 constexpr double kMaxErrorPx = 2.0;
@@ -86,7 +86,8 @@ const Outcome& Tracked(const std::string& name) {
   slot->score = testing::ScoreTracks(slot->truth, slot->result.tracks);
   SetQuiet(false);
   std::printf("[ %s ] %s\n", name.c_str(), slot->score.ToString().c_str());
-  if (std::getenv("COVERAGE_DEBUG")) testing::DumpRows(slot->truth, slot->result.tracks);
+  if (std::getenv("COVERAGE_DEBUG"))
+    testing::DumpRows(slot->truth, slot->result.tracks);
   return *slot;
 }
 
@@ -153,8 +154,12 @@ TEST(Coverage, ArmOverTheWaistSideViewCoversMarkersInPart) {
   EXPECT_GE(s.partial[0] + s.partial[1] + s.partial[2], 6);
 }
 TEST(Coverage, ArmOverTheWaistSideViewRecall) { ExpectRecall("walk0-arms"); }
-TEST(Coverage, ArmOverTheWaistSideViewAccuracy) { ExpectAccuracy("walk0-arms"); }
-TEST(Coverage, ArmOverTheWaistSideViewIdentity) { ExpectIdentity("walk0-arms"); }
+TEST(Coverage, ArmOverTheWaistSideViewAccuracy) {
+  ExpectAccuracy("walk0-arms");
+}
+TEST(Coverage, ArmOverTheWaistSideViewIdentity) {
+  ExpectIdentity("walk0-arms");
+}
 // Measured 0.33 px (2 rows).
 TEST(Coverage, DISABLED_ArmOverTheWaistSideViewLightlyCovered) {
   ExpectLightlyCoveredAccuracy("walk0-arms");

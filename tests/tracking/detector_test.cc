@@ -1,20 +1,20 @@
 // Marker detection on frames drawn here with OpenCV (exact sub-pixel truth).
+#include "coplanar/detect/detector.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
-#include <opencv2/imgproc.hpp>
-
 #include "coplanar/core/error.h"
-#include "coplanar/detect/detector.h"
 #include "tracking_test_util.h"
 
 namespace coplanar {
 namespace {
 
-using testing::DrawDisc;
 using testing::AddNoise;
+using testing::DrawDisc;
 
 // Noise 2, blur 0.6, no codec: largest centroid error (the RMSE is held to
 // half of it). A binary mask quantises the edge: coarser.
@@ -90,8 +90,10 @@ TEST(Detector, PositionSdFollowsSizeNoiseAndContrast) {
   const double large = sd_of(15, 2, kGreen, &worst);
   const double noisy = sd_of(5, 10, kGreen, &worst);
   const double faint = sd_of(5, 10, cv::Scalar(80, 190, 80), &worst);
-  std::printf("sd_px: r5 %.3f, r15 %.3f, r5 noise 10 %.3f, faint %.3f; "
-              "worst error %.3f px\n", small, large, noisy, faint, worst);
+  std::printf(
+      "sd_px: r5 %.3f, r15 %.3f, r5 noise 10 %.3f, faint %.3f; "
+      "worst error %.3f px\n",
+      small, large, noisy, faint, worst);
   EXPECT_LT(large, small);
   EXPECT_GT(noisy, small);
   EXPECT_GT(faint, noisy);

@@ -1,7 +1,8 @@
+#include "coplanar/label/labeller.h"
+
 #include <gtest/gtest.h>
 
 #include "coplanar/core/error.h"
-#include "coplanar/label/labeller.h"
 
 namespace coplanar {
 namespace {
@@ -41,8 +42,7 @@ TEST(Labeller, WritesJointsInMarkerSetOrder) {
   EXPECT_EQ(tracks.markers[0].joint, "waist");
   EXPECT_EQ(tracks.markers[5].leg, "left");
   tracks.AddFrame(0, 0.0);
-  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}),
-                 &tracks);
+  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}), &tracks);
   EXPECT_EQ(tracks.Find("right", "knee")->pixel[0].y(), 200);
   EXPECT_EQ(tracks.Find("right", "ankle")->status[0], MarkerStatus::kDetected);
   EXPECT_EQ(tracks.Find("left", "knee")->status[0], MarkerStatus::kLost);
@@ -57,10 +57,8 @@ TEST(Labeller, KneeAboveWaistIsFlaggedAndDroppedOnRequest) {
   labeller.AddMarkers(&tracks);
   tracks.AddFrame(0, 0.0);
   tracks.AddFrame(1, 0.04);
-  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}),
-                 &tracks);
-  labeller.Label(1, Frame({At(100, 210), At(110, 200), At(100, 300)}),
-                 &tracks);
+  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}), &tracks);
+  labeller.Label(1, Frame({At(100, 210), At(110, 200), At(100, 300)}), &tracks);
   const auto& flags = labeller.implausible().at("right");
   ASSERT_EQ(flags.size(), 1u);
   EXPECT_EQ(flags.begin()->first, 1);
@@ -70,8 +68,7 @@ TEST(Labeller, KneeAboveWaistIsFlaggedAndDroppedOnRequest) {
     EXPECT_EQ(tracks.Find("right", joint)->status[0], MarkerStatus::kDetected);
   }
   // Labelling the row again (a revision) replaces its flag.
-  labeller.Label(1, Frame({At(100, 100), At(110, 200), At(100, 300)}),
-                 &tracks);
+  labeller.Label(1, Frame({At(100, 100), At(110, 200), At(100, 300)}), &tracks);
   EXPECT_TRUE(labeller.implausible().at("right").empty());
   EXPECT_EQ(tracks.Find("right", "knee")->status[1], MarkerStatus::kDetected);
 }
@@ -84,8 +81,7 @@ TEST(Labeller, FlagOnlyKeepsTheMarkers) {
   labeller.AddMarkers(&tracks);
   tracks.AddFrame(0, 0.0);
   // Links 100 and 10 px: implausible proportions.
-  labeller.Label(0, Frame({At(100, 100), At(100, 200), At(100, 210)}),
-                 &tracks);
+  labeller.Label(0, Frame({At(100, 100), At(100, 200), At(100, 210)}), &tracks);
   EXPECT_EQ(labeller.implausible().at("right").size(), 1u);
   EXPECT_EQ(tracks.Find("right", "ankle")->status[0], MarkerStatus::kDetected);
 }
@@ -98,19 +94,15 @@ TEST(Labeller, ImplausibleFramesAreFlaggedNotDroppedByDefault) {
   labeller.AddMarkers(&tracks);
   tracks.AddFrame(0, 0.0);
   tracks.AddFrame(1, 0.04);
-  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}),
-                 &tracks);
-  labeller.Label(1, Frame({At(100, 210), At(110, 200), At(100, 300)}),
-                 &tracks);
+  labeller.Label(0, Frame({At(100, 100), At(110, 200), At(100, 300)}), &tracks);
+  labeller.Label(1, Frame({At(100, 210), At(110, 200), At(100, 300)}), &tracks);
   EXPECT_EQ(labeller.implausible().at("right").size(), 1u);
   for (const char* joint : {"waist", "knee", "ankle"}) {
     EXPECT_EQ(tracks.Find("right", joint)->status[1], MarkerStatus::kDetected);
   }
   // Running swing: a detected ankle above the knee.
-  labeller.Label(0, Frame({At(100, 100), At(130, 190), At(60, 170)}),
-                 &tracks);
-  labeller.Label(1, Frame({At(100, 100), At(130, 190), At(60, 170)}),
-                 &tracks);
+  labeller.Label(0, Frame({At(100, 100), At(130, 190), At(60, 170)}), &tracks);
+  labeller.Label(1, Frame({At(100, 100), At(130, 190), At(60, 170)}), &tracks);
   EXPECT_TRUE(labeller.implausible().at("right").empty());
   EXPECT_EQ(tracks.Find("right", "ankle")->status[0], MarkerStatus::kDetected);
   EXPECT_EQ(tracks.Find("right", "ankle")->status[1], MarkerStatus::kDetected);

@@ -27,7 +27,9 @@ struct BinScore {
   double sum2[3] = {0, 0, 0}, worst = 0;
   double z2 = 0;  // partial ones: sum of e^2 / (2 sd^2)
   int z_n = 0;
-  double rmse(int b) const { return found[b] ? std::sqrt(sum2[b] / found[b]) : 0; }
+  double rmse(int b) const {
+    return found[b] ? std::sqrt(sum2[b] / found[b]) : 0;
+  }
 };
 
 void ScoreClip(const std::string& name, const SynthOptions& o, BinScore* s) {
@@ -115,8 +117,8 @@ const BinScore& Scores() {
     border.lateral_offset_m = 1.85;
     ScoreClip("border", border, &s);
     for (int b = 0; b < 3; ++b) {
-      std::printf("covered bin %d: %d/%d found, RMSE %.3f px\n", b,
-                  s.found[b], s.count[b], s.rmse(b));
+      std::printf("covered bin %d: %d/%d found, RMSE %.3f px\n", b, s.found[b],
+                  s.count[b], s.rmse(b));
     }
     std::printf("worst %.3f px; partial ones' error / sd %.2f over %d\n",
                 s.worst, std::sqrt(s.z2 / std::max(1, s.z_n)), s.z_n);

@@ -3,9 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "coplanar/detect/circle_fit.h"
 #include "coplanar/detect/detector.h"
@@ -161,7 +160,8 @@ TEST(PartialMarker, ShortArcIsRefused) {
   MarkerDetector detector(MarkerSet::Default(), FitPartial());
   const cv::Mat img = CoveredMarker({90.3, 80.6}, 12, 21.5, 0.7, 5);
   DetectStats stats;
-  const std::vector<SearchWindow> windows = {{0, cv::Rect(40, 30, 100, 100), 12}};
+  const std::vector<SearchWindow> windows = {
+      {0, cv::Rect(40, 30, 100, 100), 12}};
   EXPECT_TRUE(detector.Detect(img, &windows, &stats).empty());
 }
 

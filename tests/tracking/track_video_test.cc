@@ -1,5 +1,7 @@
 // Pass 1 end to end on synthetic clips (H.264, with occlusion of the far
 // leg, noise, blur, clutter) and on a real video without markers.
+#include "coplanar/pipeline/track_video.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,7 +9,6 @@
 
 #include "coplanar/core/error.h"
 #include "coplanar/core/progress.h"
-#include "coplanar/pipeline/track_video.h"
 #include "coplanar/synth/synth.h"
 #include "test_util.h"
 #include "tracking_test_util.h"
@@ -170,12 +171,12 @@ TEST_F(TrackVideoTest, PartlyCoveredMarkersTakeNoClutter) {
 TEST_F(TrackVideoTest, ReportCountsDetectionsAndGaps) {
   const Clip& clip = clips_.at("720p");
   int calls = 0;
-  const TrackVideoResult r = TrackVideo(
-      clip.dir + "/clip.mp4", Options(),
-      [&](const VideoFrame& frame, const Tracks2D& tracks) {
-        EXPECT_EQ(tracks.num_frames(), frame.index + 1);
-        ++calls;
-      });
+  const TrackVideoResult r =
+      TrackVideo(clip.dir + "/clip.mp4", Options(),
+                 [&](const VideoFrame& frame, const Tracks2D& tracks) {
+                   EXPECT_EQ(tracks.num_frames(), frame.index + 1);
+                   ++calls;
+                 });
   EXPECT_EQ(calls, clip.options.frames);
   const TrackReport& report = r.report;
   EXPECT_EQ(report.frames, clip.options.frames);
@@ -220,7 +221,8 @@ TEST_F(TrackVideoTest, MissingLegColourWarnsAndTracksTheOther) {
   EXPECT_EQ(s.far_rows, 0);
   const MarkerTrack* knee = r.tracks.Find("right", "knee");
   int detected = 0;
-  for (MarkerStatus st : knee->status) detected += st == MarkerStatus::kDetected;
+  for (MarkerStatus st : knee->status)
+    detected += st == MarkerStatus::kDetected;
   EXPECT_GT(detected, clip.options.frames * 9 / 10);
 }
 
@@ -259,15 +261,16 @@ TEST_F(TrackVideoTest, CommandWritesTracksReportAndMarkerSet) {
   EXPECT_EQ(s.without_sd, 0);  // sd_px read back for every detected row
   const MarkerSet used = MarkerSet::Load(out / "markers.yml");
   ASSERT_EQ(used.legs.size(), 2u);
-  EXPECT_EQ(used.legs[1].colour.hue_min, MarkerSet::Default().legs[1].colour.hue_min);
+  EXPECT_EQ(used.legs[1].colour.hue_min,
+            MarkerSet::Default().legs[1].colour.hue_min);
   const std::string report = testing::ReadText(out / "track_report.txt");
   EXPECT_NE(report.find("longest gap"), std::string::npos);
   EXPECT_NE(report.find("right.waist"), std::string::npos);
   // The marker set written can be given back (a repeated run).
   testing::TempDir again("track-cli2");
-  const auto r2 = testing::RunCoplanar("track " + clip.dir + "/clip.mp4 --markers " +
-                                       (out / "markers.yml") + " --quiet --out " +
-                                       again.str());
+  const auto r2 = testing::RunCoplanar(
+      "track " + clip.dir + "/clip.mp4 --markers " + (out / "markers.yml") +
+      " --quiet --out " + again.str());
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
   EXPECT_EQ(testing::ReadText(again / "tracks2d.csv"), csv);
 }

@@ -1,16 +1,16 @@
 // Tracking on frames drawn here: a toy two-legged walker whose markers are
 // hidden, and look-alikes placed, frame by frame.
+#include "coplanar/track/tracker.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
-#include <set>
-
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "coplanar/core/error.h"
 #include "coplanar/detect/detector.h"
-#include "coplanar/track/tracker.h"
 #include "tracking_test_util.h"
 
 namespace coplanar {
@@ -78,8 +78,8 @@ const cv::Scalar kColour[2] = {cv::Scalar(0, 220, 0), cv::Scalar(220, 0, 220)};
 // revisions (backfill) as TrackVideo does. Returns [frame][leg][joint].
 using Frames = std::vector<std::vector<std::vector<TrackedMarker>>>;
 Frames RunTracker(int frames, const std::function<void(int, cv::Mat*)>& draw,
-           const TrackerOptions& options = {},
-           MarkerTracker** keep = nullptr) {
+                  const TrackerOptions& options = {},
+                  MarkerTracker** keep = nullptr) {
   static MarkerSet markers = MarkerSet::Default();
   MarkerDetector detector(markers, DetectOptions());
   auto* tracker = new MarkerTracker(markers, options);
@@ -154,7 +154,8 @@ void ExpectAllDetectedExcept(const Frames& out, const ToyWalker& w,
 
 TEST(Tracker, FollowsBothLegsFromTheFirstFrame) {
   const ToyWalker w;
-  const Frames out = RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
+  const Frames out =
+      RunTracker(60, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); });
   ASSERT_EQ(out.size(), 60u);
   ExpectAllDetectedExcept(out, w);
 }
@@ -164,9 +165,8 @@ TEST(Tracker, HiddenJointIsPredictedThenLostThenFoundAgain) {
   TrackerOptions options;
   options.max_predicted_frames = 5;
   const int hide_from = 20, hide_to = 35;  // inclusive
-  const Frames out = RunTracker(
-      60,
-      DrawHiding(w, 0, 1, hide_from, hide_to), options);
+  const Frames out =
+      RunTracker(60, DrawHiding(w, 0, 1, hide_from, hide_to), options);
   for (int f = hide_from; f <= hide_to; ++f) {
     const TrackedMarker& knee = out[f][0][1];
     if (f < hide_from + 5) {
@@ -198,8 +198,8 @@ TEST(Tracker, LostJointBackInTheLastFramesIsConfirmedAtFinish) {
   options.max_predicted_frames = 5;
   const int frames = 50;
   for (int back : {1, 2}) {
-    const Frames out = RunTracker(
-        frames, DrawHiding(w, 0, 1, 20, frames - 1 - back), options);
+    const Frames out =
+        RunTracker(frames, DrawHiding(w, 0, 1, 20, frames - 1 - back), options);
     for (int f = frames - back; f < frames; ++f) {
       const TrackedMarker& knee = out[f][0][1];
       ASSERT_EQ(knee.status, MarkerStatus::kDetected)
@@ -256,9 +256,8 @@ TEST(Tracker, LostJointOfALegGoingAwayObliquelyIsFoundAgain) {
   TrackerOptions options;
   options.max_predicted_frames = 5;
   const int frames = 55, hide_from = 15, hide_to = 36;  // inclusive
-  const Frames out = RunTracker(
-      frames,
-      DrawHiding(w, 0, 1, hide_from, hide_to), options);
+  const Frames out =
+      RunTracker(frames, DrawHiding(w, 0, 1, hide_from, hide_to), options);
   for (int f = hide_from + 5; f <= hide_to; ++f) {
     EXPECT_EQ(out[f][0][1].status, MarkerStatus::kLost) << "frame " << f;
   }
@@ -309,9 +308,8 @@ TEST(Tracker, LostJointBackInASlowPhaseIsFoundBeforeTheClipEnds) {
   const double chain = 2 * w.link;
   ASSERT_LT((w.Joint(frames - 1, 0, 1) - w.Joint(hide_to + 1, 0, 1)).norm(),
             0.05 * chain);
-  const Frames out = RunTracker(
-      frames,
-      DrawHiding(w, 0, 1, hide_from, hide_to), options);
+  const Frames out =
+      RunTracker(frames, DrawHiding(w, 0, 1, hide_from, hide_to), options);
   EXPECT_EQ(out[hide_to][0][1].status, MarkerStatus::kLost);
   for (int f = hide_to + 1; f < frames; ++f) {
     const TrackedMarker& knee = out[f][0][1];
@@ -394,9 +392,9 @@ TEST(Tracker, RecedingMarkerBackAfterAGapSmallerIsDetected) {
   w.radius = 8.0;
   w.depth_along_x = true;
   const int frames = 45, hide_from = 29, hide_to = 32;  // inclusive
-  const double area_now = std::pow(w.MarkerRadius(hide_to + 1, 0, 2) /
-                                       w.MarkerRadius(hide_from - 1, 0, 2),
-                                   2);
+  const double area_now = std::pow(
+      w.MarkerRadius(hide_to + 1, 0, 2) / w.MarkerRadius(hide_from - 1, 0, 2),
+      2);
   ASSERT_LT(area_now, 0.8);  // the ankle lost over 20 % of its area
   const Frames out =
       RunTracker(frames, DrawHiding(w, 0, 2, hide_from, hide_to));
@@ -491,7 +489,8 @@ TEST(Tracker, KeepsOnlyABoundedHistory) {
   TrackerOptions options;
   options.history_frames = 10;
   MarkerTracker* tracker = nullptr;
-  RunTracker(40, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); }, options,
+  RunTracker(
+      40, [&](int f, cv::Mat* img) { DrawWalker(w, f, img); }, options,
       &tracker);
   EXPECT_EQ(tracker->Recent(5), nullptr);
   ASSERT_NE(tracker->Recent(35), nullptr);

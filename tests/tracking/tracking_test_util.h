@@ -1,14 +1,14 @@
 #pragma once
 // Helpers of the detection / tracking tests: exact anti-aliased discs,
-// seeded noise, and the 2D scores of docs/reference.md "How quality is measured".
+// seeded noise, and the 2D scores of docs/reference.md "How quality is
+// measured".
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <cstdio>
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <sstream>
+#include <string>
 
 #include "coplanar/core/tracks.h"
 #include "coplanar/synth/synth.h"
@@ -21,11 +21,11 @@ namespace coplanar::testing {
 inline void DrawDisc(cv::Mat* img, const Eigen::Vector2d& centre, double r,
                      const cv::Scalar& colour) {
   const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - r - 1)));
-  const int x1 = std::min(img->cols - 1,
-                          static_cast<int>(std::ceil(centre.x() + r + 1)));
+  const int x1 =
+      std::min(img->cols - 1, static_cast<int>(std::ceil(centre.x() + r + 1)));
   const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - r - 1)));
-  const int y1 = std::min(img->rows - 1,
-                          static_cast<int>(std::ceil(centre.y() + r + 1)));
+  const int y1 =
+      std::min(img->rows - 1, static_cast<int>(std::ceil(centre.y() + r + 1)));
   constexpr int kSub = 16;
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
@@ -81,14 +81,14 @@ inline SynthOptions CoverageWalk(double direction_deg, std::uint64_t seed) {
 
 // 2D scores of estimated tracks against synth truth.
 struct TrackScore {
-  int visible = 0;          // marker-frames visible in the truth
-  int recalled = 0;         // ... of them `detected`
-  double rmse_px = 0;       // centroid error of the recalled ones
-  double max_error_px = 0;  // largest error of any `detected` row
+  int visible = 0;            // marker-frames visible in the truth
+  int recalled = 0;           // ... of them `detected`
+  double rmse_px = 0;         // centroid error of the recalled ones
+  double max_error_px = 0;    // largest error of any `detected` row
   int identity_switches = 0;  // detected rows nearer another joint's truth
   int far_rows = 0;           // detected rows > 2 px from the truth
   int hidden_detected = 0;    // hidden in the truth yet `detected`
-  int hidden_covered_detected = 0;  // ... with part of the disc covered
+  int hidden_covered_detected = 0;        // ... with part of the disc covered
   int hidden_fifth_covered_detected = 0;  // ... with >= 20 % covered
   // Of the recalled rows: those without a finite sd_px, the RMS of sd_px,
   // and the normalised error sqrt(mean(e^2 / (2 sd^2))) (e is the 2D
@@ -119,8 +119,8 @@ struct TrackScore {
       << hidden_covered_detected << ", >= 20% covered "
       << hidden_fifth_covered_detected << "), sd_px rms " << sd_rms_px
       << " (error / sd " << normalised_error << ", rows without sd "
-      << without_sd << "); centre visible " << centre_visible
-      << ", recall " << centre_recall() << "; partial 0-10/10-25/25-50 %: ";
+      << without_sd << "); centre visible " << centre_visible << ", recall "
+      << centre_recall() << "; partial 0-10/10-25/25-50 %: ";
     for (int b = 0; b < 3; ++b) {
       s << (b ? " | " : "") << partial_detected[b] << "/" << partial[b]
         << " rmse " << partial_rmse_px[b] << " max " << partial_max_px[b];
@@ -200,9 +200,10 @@ inline TrackScore ScoreTracks(const SynthTruth& truth, const Tracks2D& est) {
   score.rmse_px = score.recalled ? std::sqrt(sum2 / score.recalled) : 0;
   score.sd_rms_px = with_sd ? std::sqrt(sd2 / with_sd) : 0;
   for (int b = 0; b < 3; ++b) {
-    score.partial_rmse_px[b] = score.partial_detected[b]
-                                   ? std::sqrt(psum2[b] / score.partial_detected[b])
-                                   : 0;
+    score.partial_rmse_px[b] =
+        score.partial_detected[b]
+            ? std::sqrt(psum2[b] / score.partial_detected[b])
+            : 0;
   }
   score.normalised_error = with_sd ? std::sqrt(z2 / with_sd) : 0;
   return score;
@@ -222,8 +223,7 @@ inline void DumpRows(const SynthTruth& truth, const Tracks2D& est) {
       const bool measurable = truth.centre_visible[m][f] && covered <= 0.5;
       const bool detected = e->status[f] == MarkerStatus::kDetected;
       const bool partial = tm.status[f] != MarkerStatus::kDetected;
-      const double error =
-          detected ? (e->pixel[f] - tm.pixel[f]).norm() : 0.0;
+      const double error = detected ? (e->pixel[f] - tm.pixel[f]).norm() : 0.0;
       if (measurable == detected && !(detected && partial) && error <= 1.0) {
         continue;
       }

@@ -17,8 +17,8 @@ namespace coplanar {
 // Frame# = video frame + 1), rows by video frame (a frame the trajectories
 // skip is a gap), at `rate_hz`; events at (video frame) / rate, the C3D's
 // clock, on which frame 1 is at 0 s.
-C3dFile MakeC3d(const Trajectories3D& t, const GaitResult& gait,
-                double rate_hz, const TrcOptions& trc);
+C3dFile MakeC3d(const Trajectories3D& t, const GaitResult& gait, double rate_hz,
+                const TrcOptions& trc);
 
 // "Foot Strike" for heel_strike, "Foot Off" for toe_off (Vicon's labels);
 // "Right" / "Left" for the legs (other legs capitalised).

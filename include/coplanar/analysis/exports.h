@@ -39,8 +39,8 @@ struct ExportOptions {
 
 struct ExportResult {
   WorldFrame frame;
-  Trajectories3D filtered;    // world (and camera) points filtered
-  AnglesResult angles;        // knee angles of the filtered points
+  Trajectories3D filtered;  // world (and camera) points filtered
+  AnglesResult angles;      // knee angles of the filtered points
   GaitResult gait;
   std::vector<std::string> warnings;
   Json world_json = Json::Object();  // summary.json "world_frame"

@@ -11,7 +11,7 @@
 namespace coplanar {
 
 struct ButterworthOptions {
-  bool enabled = true;    // false: --no-filter (exports use the raw points)
+  bool enabled = true;     // false: --no-filter (exports use the raw points)
   double cutoff_hz = 6.0;  // Hz, below half the sampling rate
   // Order of the zero-lag filter (even, >= 2): a Butterworth of order/2
   // applied forward and backward. 4 is the gait-lab default.
@@ -36,8 +36,7 @@ double ZeroLagGain(const ButterworthOptions& options, double rate_hz,
 
 // Filters each run of finite values of `x` on its own (NaN stays NaN; a
 // run of one sample is kept as it is). Returns x unchanged when disabled.
-std::vector<double> FilterZeroLag(const std::vector<double>& x,
-                                  double rate_hz,
+std::vector<double> FilterZeroLag(const std::vector<double>& x, double rate_hz,
                                   const ButterworthOptions& options);
 
 // Filters every coordinate of every joint's `world` points (and the camera

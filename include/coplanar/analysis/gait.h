@@ -49,7 +49,7 @@ struct LegCycleCurve {
 };
 
 struct GaitParameters {
-  int cycles = 0;                 // strides the numbers rest on (both legs)
+  int cycles = 0;  // strides the numbers rest on (both legs)
   double cadence_steps_per_min = NAN;
   double stride_time_s = NAN;
   double stance_pct = NAN, swing_pct = NAN;

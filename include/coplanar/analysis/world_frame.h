@@ -39,9 +39,9 @@ struct WorldFrame {
   // world = rotation * camera + translation.
   Eigen::Matrix3d world_from_camera = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  int stance_frames = 0;        // ankle frames taken as stance
-  double floor_rms = NAN;       // rms of stance ankle heights about their mean
-  double camera_height = NAN;   // optical centre above the floor
+  int stance_frames = 0;         // ankle frames taken as stance
+  double floor_rms = NAN;        // rms of stance ankle heights about their mean
+  double camera_height = NAN;    // optical centre above the floor
   double camera_tilt_deg = NAN;  // optical axis below the horizon (+ = down)
   double camera_roll_deg = NAN;  // image x axis turned about the optical axis
   Eigen::Vector3d Apply(const Eigen::Vector3d& camera_point) const {

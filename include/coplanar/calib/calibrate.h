@@ -44,7 +44,7 @@ struct CalibrationView {
 };
 
 struct CalibrateResult {
-  std::string input;         // the video or image folder
+  std::string input;  // the video or image folder
   Camera camera;
   double rms_px = NAN;  // RMS reprojection error over the views used
   int frames_examined = 0;

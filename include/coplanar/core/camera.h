@@ -15,7 +15,7 @@ struct Camera {
   double cx = 640.0;   // principal point, pixels
   double cy = 360.0;   // principal point, pixels
   std::array<double, 5> distortion = {0, 0, 0, 0, 0};  // k1 k2 p1 p2 k3
-  int width = 1280;    // image size, pixels (0 = unknown)
+  int width = 1280;  // image size, pixels (0 = unknown)
   int height = 720;
 
   // Principal point at the centre, no distortion.

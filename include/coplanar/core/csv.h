@@ -1,6 +1,7 @@
 #pragma once
-// Minimal CSV reading and writing for the file contract (docs/reference.md "Files"):
-// comma separated, one header line, '.' decimal, NaN for missing values.
+// Minimal CSV reading and writing for the file contract (docs/reference.md
+// "Files"): comma separated, one header line, '.' decimal, NaN for missing
+// values.
 #include <cstdio>
 #include <fstream>
 #include <string>

@@ -52,10 +52,10 @@ class OutputDir {
   void Lock();
   void Unlock();
   void RemoveLeftovers();
-  std::string dir_;      // absolute, normalised
+  std::string dir_;  // absolute, normalised
   std::string parent_;
   std::string staging_;
-  std::string aside_;    // where the old folder waits during the swap
+  std::string aside_;  // where the old folder waits during the swap
   std::string lock_path_;
   int lock_fd_ = -1;
   std::vector<std::string> created_parents_;  // deepest first

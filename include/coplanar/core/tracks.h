@@ -15,8 +15,8 @@ MarkerStatus MarkerStatusFromString(const std::string& name);
 
 // One marker (leg, joint) over all frames of the clip.
 struct MarkerTrack {
-  std::string leg;    // "right", "left", ...
-  std::string joint;  // "waist", "knee", "ankle", ...
+  std::string leg;                     // "right", "left", ...
+  std::string joint;                   // "waist", "knee", "ankle", ...
   std::vector<Eigen::Vector2d> pixel;  // distorted image pixels; NaN if lost
   std::vector<MarkerStatus> status;
   // Position sd of a detected row, pixels, per image axis (the detector's:
@@ -25,8 +25,7 @@ struct MarkerTrack {
   // than `pixel` (rows built without it): read it through Sd().
   std::vector<double> sd_px;
   double Sd(int row) const {
-    return row >= 0 && row < static_cast<int>(sd_px.size()) ? sd_px[row]
-                                                            : NAN;
+    return row >= 0 && row < static_cast<int>(sd_px.size()) ? sd_px[row] : NAN;
   }
   void SetSd(int row, double sd) {
     if (row >= static_cast<int>(sd_px.size())) sd_px.resize(row + 1, NAN);
@@ -38,8 +37,8 @@ struct Tracks2D {
   std::vector<int> frame;      // frame index of each row (usually 0..N-1)
   std::vector<double> time_s;  // presentation time of each frame, seconds
   std::vector<MarkerTrack> markers;
-  double fps = 0.0;            // 0 when unknown
-  int image_width = 0;         // 0 when unknown
+  double fps = 0.0;     // 0 when unknown
+  int image_width = 0;  // 0 when unknown
   int image_height = 0;
 
   int num_frames() const { return static_cast<int>(frame.size()); }

@@ -15,8 +15,8 @@ enum class PointSource { kMeasured, kModel, kMissing };
 const char* ToString(PointSource source);
 
 struct JointTrajectory {
-  std::string leg;    // "right", "left"
-  std::string joint;  // "waist", "knee", "ankle"
+  std::string leg;                      // "right", "left"
+  std::string joint;                    // "waist", "knee", "ankle"
   std::vector<Eigen::Vector3d> camera;  // per frame; NaN when missing
   std::vector<int> window;              // per frame; -1 when none
   std::vector<PointSource> source;      // per frame

@@ -36,8 +36,9 @@ struct CircleFit {
   bool ok = false;
   Eigen::Vector2d centre{0, 0};
   double radius = 0;
-  double sd_px = 0;          // centre sd per axis, pixels (from covariance)
-  double visible_arc_deg = 0;  // angle spanned by the inliers (360 - largest gap)
+  double sd_px = 0;  // centre sd per axis, pixels (from covariance)
+  double visible_arc_deg =
+      0;  // angle spanned by the inliers (360 - largest gap)
   int inliers = 0;
   double residual_sd_px = 0;  // RMS geometric residual of the inliers
 };
@@ -45,8 +46,7 @@ struct CircleFit {
 // Sub-pixel points of the contour where `weight` (row-major, width x
 // height, 0..1) crosses `level`, along rows and columns.
 std::vector<Eigen::Vector2d> WeightContour(const std::vector<float>& weight,
-                                           int width, int height,
-                                           double level);
+                                           int width, int height, double level);
 
 // `prior_radius` <= 0: the radius is free within [min_radius, max_radius].
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,

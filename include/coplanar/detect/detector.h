@@ -6,18 +6,18 @@
 //
 // Two passes keep it fast: a coarse scan classifies every `coarse_step`-th
 // pixel of each row and column through a 32x32x32 BGR look-up table built
-// from the legs' HSV ranges (a superset of each range), and finds connected components on that small
-// grid; each surviving component is then refined at full resolution in its
-// bounding box (exact HSV test, components, moments, weighted centroid).
+// from the legs' HSV ranges (a superset of each range), and finds connected
+// components on that small grid; each surviving component is then refined at
+// full resolution in its bounding box (exact HSV test, components, moments,
+// weighted centroid).
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "coplanar/core/markers.h"
 
@@ -125,16 +125,16 @@ struct OutlineFit {
   double radius_px = 0.0;
   double sd_px = NAN;            // centre sd per axis, pixels
   double visible_arc_deg = 0.0;  // arc of the outline that fits the circle
-  double covered = 0.0;  // 1 - blob area / circle area, clamped to 0..1
+  double covered = 0.0;          // 1 - blob area / circle area, clamped to 0..1
 };
 
 struct Detection {
-  int leg = 0;              // index into MarkerSet::legs
-  Eigen::Vector2d pixel;    // sub-pixel centroid, distorted image pixels
-  double radius_px = 0.0;   // sqrt(coverage area / pi)
-  double area_px = 0.0;     // coverage area, pixels^2
-  double circularity = 0.0; // see DetectOptions::min_circularity
-  double asymmetry = 0.0;   // see DetectOptions::max_asymmetry
+  int leg = 0;                   // index into MarkerSet::legs
+  Eigen::Vector2d pixel;         // sub-pixel centroid, distorted image pixels
+  double radius_px = 0.0;        // sqrt(coverage area / pi)
+  double area_px = 0.0;          // coverage area, pixels^2
+  double circularity = 0.0;      // see DetectOptions::min_circularity
+  double asymmetry = 0.0;        // see DetectOptions::max_asymmetry
   double edge_deficit_px = 0.0;  // see DetectOptions::max_edge_deficit_px
   // Contrast: the interior colour's chroma above the weight floor (grey
   // levels; 1 weight unit = this much chroma).
@@ -151,16 +151,16 @@ struct Detection {
 
 // Counts of what the gates removed in one call (for reports and tests).
 struct DetectStats {
-  long candidates = 0;        // full-resolution blobs examined
+  long candidates = 0;  // full-resolution blobs examined
   long rejected_area = 0;
-  long rejected_shape = 0;    // circularity
+  long rejected_shape = 0;  // circularity
   long rejected_asymmetry = 0;
-  long rejected_edge = 0;      // outline cut (max_edge_deficit_px)
+  long rejected_edge = 0;  // outline cut (max_edge_deficit_px)
   long rejected_border = 0;
   long partial = 0;            // blobs measured by their outline's circle
   long rejected_partial = 0;   // ... whose fit failed or arc was too short
-  long pixels_scanned = 0;    // coarse samples classified
-  long coarse_components = 0; // connected components of the coarse scan
+  long pixels_scanned = 0;     // coarse samples classified
+  long coarse_components = 0;  // connected components of the coarse scan
 };
 
 // Holds the colour look-up table of one marker set; reuse it across frames.
@@ -174,10 +174,9 @@ class MarkerDetector {
   // `bgr`: CV_8UC3. With `windows` == nullptr the whole frame is searched;
   // otherwise only the windows (each for its own leg). Detections are
   // sorted by leg, then by image row.
-  std::vector<Detection> Detect(const cv::Mat& bgr,
-                                const std::vector<SearchWindow>* windows =
-                                    nullptr,
-                                DetectStats* stats = nullptr) const;
+  std::vector<Detection> Detect(
+      const cv::Mat& bgr, const std::vector<SearchWindow>* windows = nullptr,
+      DetectStats* stats = nullptr) const;
 
   const MarkerSet& markers() const;
   const DetectOptions& options() const;
@@ -197,8 +196,8 @@ std::vector<Detection> DetectMarkers(
 // Outline deficit of weighted samples {x, y, weight} with centroid (cx,
 // cy), total weight m0 and area-equivalent radius (see
 // DetectOptions::max_edge_deficit_px), pixels.
-double EdgeDeficit(const std::vector<std::array<double, 3>>& samples,
-                   double cx, double cy, double m0, double radius);
+double EdgeDeficit(const std::vector<std::array<double, 3>>& samples, double cx,
+                   double cy, double m0, double radius);
 
 // Per-axis sd (pixels) of a weighted centroid over a marker of `radius`
 // and weight m0 (pixels^2): the noise of the free (unclamped) weights,

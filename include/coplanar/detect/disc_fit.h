@@ -49,20 +49,21 @@ struct DiscFit {
   double radius = 0;             // the disc's edge (half coverage), pixels
   double area_radius = 0;        // sqrt(model weight area / pi), pixels
   double blur_px = 0;
-  double sd_px = 0;              // centre sd per axis, pixels
-  double covered = 0;            // 1 - observed / model weight area, 0..1
+  double sd_px = 0;    // centre sd per axis, pixels
+  double covered = 0;  // 1 - observed / model weight area, 0..1
 };
 
 // `weight`: row-major width x height, its pixel (0, 0) at image pixel
-// (origin_x, origin_y) (chroma blocks lie at even image coordinates), the detector's weights (0..1) with
-// `floor` the weight floor as a fraction of the interior chroma (weights
-// are (coverage - floor) / (1 - floor), clamped). `init_*`: a first guess
-// (e.g. the outline's circle). `prior_area_radius` > 0 ties the radius to
-// sqrt(whole marker's weight area / pi); <= 0 leaves it free.
+// (origin_x, origin_y) (chroma blocks lie at even image coordinates), the
+// detector's weights (0..1) with `floor` the weight floor as a fraction of the
+// interior chroma (weights are (coverage - floor) / (1 - floor), clamped).
+// `init_*`: a first guess (e.g. the outline's circle). `prior_area_radius` > 0
+// ties the radius to sqrt(whole marker's weight area / pi); <= 0 leaves it
+// free.
 DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
-                int origin_x, int origin_y, double floor, const Eigen::Vector2d& init_centre,
-                double init_radius, double prior_area_radius,
-                const DiscFitOptions& options = {});
+                int origin_x, int origin_y, double floor,
+                const Eigen::Vector2d& init_centre, double init_radius,
+                double prior_area_radius, const DiscFitOptions& options = {});
 
 // Weight area of a whole disc of edge radius R and blur s under the
 // detector's weight mapping with `floor`, pixels^2.

@@ -47,7 +47,8 @@ double KneeFlexionDeg(const Eigen::Vector3d& waist, const Eigen::Vector3d& knee,
 AnglesResult ComputeAngles(const Trajectories3D& trajectories,
                            const AnglesOptions& options = {});
 
-// angles.csv: frame,time_s,leg,knee_flexion_deg,source[,knee_flexion_filtered_deg],sd_deg
+// angles.csv:
+// frame,time_s,leg,knee_flexion_deg,source[,knee_flexion_filtered_deg],sd_deg
 // (the filtered column from `filtered`, the angles of the filtered points,
 // when given; sd_deg NaN when unknown). Throws InputError naming the file
 // when it cannot be written.

@@ -39,11 +39,11 @@ struct C3dFile {
   // points[frame][point] in `units`; NaN where the residual is negative
   // (missing) and, as older writers mark gaps, where X = Y = Z = 0.
   std::vector<std::vector<Eigen::Vector3d>> points;
-  std::vector<C3dEvent> events;     // the EVENT group, in the file's order
+  std::vector<C3dEvent> events;  // the EVENT group, in the file's order
   // What the file is (reading only; the writer ignores them).
-  int processor = 84;               // 84 Intel, 85 DEC, 86 MIPS
-  bool is_float = true;             // POINT:SCALE < 0
-  int analog_per_frame = 0;         // header word 3 (channels x samples)
+  int processor = 84;        // 84 Intel, 85 DEC, 86 MIPS
+  bool is_float = true;      // POINT:SCALE < 0
+  int analog_per_frame = 0;  // header word 3 (channels x samples)
 
   int num_frames() const { return static_cast<int>(points.size()); }
   int Find(const std::string& label) const {  // FindMarkerLabel

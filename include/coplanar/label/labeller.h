@@ -62,8 +62,7 @@ class Labeller {
   void Label(int row, const TrackerFrame& frame, Tracks2D* tracks);
 
   // Flagged rows per leg name: row -> reason (e.g. "knee above waist").
-  const std::map<std::string, std::map<int, std::string>>& implausible()
-      const {
+  const std::map<std::string, std::map<int, std::string>>& implausible() const {
     return implausible_;
   }
   // Predicted markers dropped for being out of order (current total).

@@ -20,10 +20,10 @@ namespace coplanar {
 // `thigh_length` in metres and `name` optional; relative paths are
 // relative to the manifest's folder) or from a video given directly.
 struct BatchClip {
-  std::string name;            // output sub-folder; unique within the batch
-  std::string video;           // path of the video
-  std::string camera;          // camera file; empty = BatchOptions::camera_path
-  double thigh_length_m = 0;   // > 0: passed as --thigh-length
+  std::string name;           // output sub-folder; unique within the batch
+  std::string video;          // path of the video
+  std::string camera;         // camera file; empty = BatchOptions::camera_path
+  double thigh_length_m = 0;  // > 0: passed as --thigh-length
 };
 
 struct BatchOptions {
@@ -49,13 +49,13 @@ struct BatchRow {
   std::string video;
   // done | failed | pending (not yet run by any shard).
   std::string status;
-  int exit_code = -1;                  // of `coplanar run`; -1 if not run
-  double seconds = 0;                  // wall-clock of the clip's run
-  int frames = 0;                      // frames in the video (summary.json)
-  double min_leg_coverage_pct = 0;     // worst leg: frames reconstructed, %
-  double max_leg_median_rms_px = 0;    // worst leg's median reprojection RMS
-  int warnings = 0;                    // warnings in summary.json
-  std::string error;                   // the run's error line when failed
+  int exit_code = -1;                // of `coplanar run`; -1 if not run
+  double seconds = 0;                // wall-clock of the clip's run
+  int frames = 0;                    // frames in the video (summary.json)
+  double min_leg_coverage_pct = 0;   // worst leg: frames reconstructed, %
+  double max_leg_median_rms_px = 0;  // worst leg's median reprojection RMS
+  int warnings = 0;                  // warnings in summary.json
+  std::string error;                 // the run's error line when failed
 };
 
 struct BatchResult {

@@ -5,11 +5,11 @@
 // draws the overlay. Memory does not grow with the clip's length (only the
 // per-frame tracks and trajectories are kept).
 //
-// Outputs, all in RunOptions::out_dir (docs/reference.md "Files"): tracks2d.csv,
-// trajectories.csv, planes.csv, angles.csv, trajectories.trc, angles.mot,
-// events.csv, cycles.csv, legs.bvh, summary.json, overlay.mp4, animation.mp4,
-// report.html, markers.yml and camera.yml. They are staged and appear under
-// their final names together only when every stage succeeded.
+// Outputs, all in RunOptions::out_dir (docs/reference.md "Files"):
+// tracks2d.csv, trajectories.csv, planes.csv, angles.csv, trajectories.trc,
+// angles.mot, events.csv, cycles.csv, legs.bvh, summary.json, overlay.mp4,
+// animation.mp4, report.html, markers.yml and camera.yml. They are staged and
+// appear under their final names together only when every stage succeeded.
 #include <string>
 #include <vector>
 
@@ -79,12 +79,12 @@ struct RunOptions {
   double focal_px = 0.0;    // > 0: focal length, pixels
   double hfov_deg = 0.0;    // > 0: horizontal field of view, degrees (< 180)
 
-  std::string markers_path;     // marker-set YAML; empty = MarkerSet::Default()
+  std::string markers_path;  // marker-set YAML; empty = MarkerSet::Default()
   // Scale of the output, always metres: the thigh (waist-knee) length when
   // > 0, else 0.245 x the subject's height (Winter) when > 0, else that of
   // a 1.70 m subject with a warning. summary.json states which.
-  double thigh_length_m = 0.0;    // metres
-  double subject_height_m = 0.0;  // metres
+  double thigh_length_m = 0.0;     // metres
+  double subject_height_m = 0.0;   // metres
   std::string model = "two-link";  // two-link | single-link
   unsigned long long seed = 1;     // seeds the solver's genetic search
   bool progress = true;            // progress lines on stderr (not --quiet)
@@ -93,7 +93,7 @@ struct RunOptions {
   // A video that ends more than a few frames before its container's count
   // is an error unless this is set (then a warning; summary.json counts).
   bool allow_truncated = false;
-  bool write_report = true;        // report.html (from the files written)
+  bool write_report = true;  // report.html (from the files written)
 
   // Stage options (fields the flags above set are overwritten by Run()).
   TrackVideoOptions track;

@@ -1,5 +1,6 @@
 #pragma once
-// Pass 1 of the pipeline (docs/reference.md "Pipeline"): decode -> detect -> track
+// Pass 1 of the pipeline (docs/reference.md "Pipeline"): decode -> detect ->
+// track
 // -> label, streaming, one frame at a time. What `coplanar track` runs and
 // what `coplanar run` reuses.
 #include <functional>
@@ -29,8 +30,8 @@ struct TrackVideoOptions {
   int decode_threads = 0;  // decoder threads; 0 = automatic
   // Read a video that ends early (see VideoReaderOptions) with a warning.
   bool allow_truncated = false;
-  bool progress = true;    // progress line on stderr (also see SetQuiet)
-  void Check() const;      // throws InputError naming the bad field
+  bool progress = true;  // progress line on stderr (also see SetQuiet)
+  void Check() const;    // throws InputError naming the bad field
 };
 
 // Per-marker counts over the clip.
@@ -69,7 +70,7 @@ struct TrackVideoResult {
   TrackReport report;
   double seconds_decode = 0;  // decoding (and BGR conversion)
   double seconds_detect = 0;
-  double seconds_track = 0;   // tracking and labelling
+  double seconds_track = 0;  // tracking and labelling
 };
 
 // Called after each frame is labelled with the frame and all rows so far.

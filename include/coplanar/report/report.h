@@ -1,6 +1,6 @@
 #pragma once
-// report.html (docs/reference.md "Files"): one self-contained page (inline SVG, CSS
-// and a few lines of JS, nothing from the network) that shows a result
+// report.html (docs/reference.md "Files"): one self-contained page (inline SVG,
+// CSS and a few lines of JS, nothing from the network) that shows a result
 // folder: the input and camera, per leg coverage as a timeline strip
 // (measured / model / missing), the windows with their planes, RMS px,
 // normal sd and view angle, knee flexion over time (with its sd band when

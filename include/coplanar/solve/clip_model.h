@@ -1,8 +1,8 @@
 #pragma once
-// The whole-clip model (docs/reference.md "Whole-clip model"): the windows' planes
-// (the paper's GA, solver.h) are the global search -- they give the initial
-// planes and the mirror choice -- and then one maximum-a-posteriori fit over
-// every frame of the clip and both legs at once (Ceres Solver).
+// The whole-clip model (docs/reference.md "Whole-clip model"): the windows'
+// planes (the paper's GA, solver.h) are the global search -- they give the
+// initial planes and the mirror choice -- and then one maximum-a-posteriori fit
+// over every frame of the clip and both legs at once (Ceres Solver).
 //
 // Unknowns, per leg: per frame a plane n_u . X = c with n_u = (nx, ny, 1)
 // (it may turn slowly: a random walk), the hip's in-plane position and the
@@ -113,8 +113,8 @@ struct ClipModelSummary {
   int iterations = 0;
   double initial_cost = 0.0;  // 1/2 sum of squared (normalised) residuals
   double final_cost = 0.0;
-  double rms_px = 0.0;       // RMS reprojection of detected markers, pixels
-  int points_missing = 0;    // points over max_point_sd_thigh
+  double rms_px = 0.0;     // RMS reprojection of detected markers, pixels
+  int points_missing = 0;  // points over max_point_sd_thigh
   bool covariance_ok = false;
   double seconds = 0.0;
   std::string termination;  // Ceres' termination message

@@ -1,6 +1,6 @@
 #pragma once
-// The geometry of the coplanar constraint (docs/reference.md "The geometry"; Pan &
-// Ma 2000, eqs. 4-13 and Table 1). Points are named by their space:
+// The geometry of the coplanar constraint (docs/reference.md "The geometry";
+// Pan & Ma 2000, eqs. 4-13 and Table 1). Points are named by their space:
 // `normalised` (undistorted, z = 1), `camera` (3D, x right, y down, z
 // forward). A plane is n_u . X = 1 with n_u = (nx, ny, 1): its scale is
 // fixed per window (D = 1 / |n_u|), so a plane has two unknowns, and every
@@ -130,7 +130,7 @@ class LengthCriterionEvaluator {
  private:
   int joints_ = 0;
   int frames_ = 0;
-  std::vector<double> x_, y_, norm_;  // per ray (z = 1)
+  std::vector<double> x_, y_, norm_;    // per ray (z = 1)
   std::vector<unsigned char> visible_;  // per ray; empty = all
   std::vector<int> link_frames_;        // per link: frames seen
   double sin_min_ = 0.0;

@@ -1,10 +1,10 @@
 #pragma once
-// Local refinement beyond the paper (docs/reference.md "Local refinement"): from a
-// plane, minimise the reprojection error in pixels -- the maximum-likelihood
-// cost under image noise -- over the plane (nx, ny), the link lengths, and per
-// frame the in-plane position of the chain's first joint and the angle of
-// each link. Levenberg-Marquardt with forward-mode automatic derivatives
-// (exact Jacobian) and the per-frame blocks eliminated by the Schur
+// Local refinement beyond the paper (docs/reference.md "Local refinement"):
+// from a plane, minimise the reprojection error in pixels -- the
+// maximum-likelihood cost under image noise -- over the plane (nx, ny), the
+// link lengths, and per frame the in-plane position of the chain's first joint
+// and the angle of each link. Levenberg-Marquardt with forward-mode automatic
+// derivatives (exact Jacobian) and the per-frame blocks eliminated by the Schur
 // complement, so an iteration costs O(frames). Residuals are exact pixels:
 // the model's 3D points are projected through Camera's full distortion
 // model and compared with the observed (distorted) pixels.
@@ -55,12 +55,12 @@ const char* ToString(RefineTermination termination);
 
 struct RefineSummary {
   int iterations = 0;
-  int num_residuals = 0;        // 2 per observed marker, 1 per prior term
-  int num_parameters = 0;       // free parameters
-  double initial_cost = 0.0;    // 1/2 sum of squared residuals, px^2
-  double final_cost = 0.0;      // px^2
-  double initial_rms_px = 0.0;  // RMS marker reprojection distance, pixels
-  double final_rms_px = 0.0;    // pixels (observed markers only)
+  int num_residuals = 0;          // 2 per observed marker, 1 per prior term
+  int num_parameters = 0;         // free parameters
+  double initial_cost = 0.0;      // 1/2 sum of squared residuals, px^2
+  double final_cost = 0.0;        // px^2
+  double initial_rms_px = 0.0;    // RMS marker reprojection distance, pixels
+  double final_rms_px = 0.0;      // pixels (observed markers only)
   double final_prior_cost = 0.0;  // part of final_cost from priors, px^2
   // Gauss-Newton covariance of (nx, ny) scaled by the residual variance
   // (zeros for fixed parameters; NaN when there is no redundancy).
@@ -149,14 +149,14 @@ struct ChainPriors {
   // normal. Ignored where the line is more than 60 deg from the normal.
   std::vector<Eigen::Vector3d> first_joint_axis;
   double first_joint_axis_weight = 1.0;  // in [0, 1]
-  double first_joint_sd = 0.05;  // plane units (about 0.1 thigh)
+  double first_joint_sd = 0.05;          // plane units (about 0.1 thigh)
   // Per frame and link (frame-major; empty or NaN = none): the link's
   // in-plane angle (ChainModel::angles) is pulled towards it, radians.
   std::vector<double> angle_target;
   double angle_sd_rad = 0.1;  // radians
   // Per angle target (empty or NaN = angle_sd_rad), radians.
   std::vector<double> angle_target_sd;
-  double pixel_sd = 0.5;      // pixels
+  double pixel_sd = 0.5;  // pixels
   // With first-joint targets: the first link is as long as this many
   // reference units (the other leg's thigh: legs equally long), i.e.
   // lengths[0] = reference_scale * first_length_reference, with this

@@ -1,7 +1,7 @@
 #pragma once
 // The solver stage: labelled 2D tracks + camera -> per-window planes and 3D
-// leg trajectories with one scale for the clip (docs/reference.md "The geometry",
-// "Windows", "One scale for the clip").
+// leg trajectories with one scale for the clip (docs/reference.md "The
+// geometry", "Windows", "One scale for the clip").
 //
 // Per leg and window: rays from undistorted pixels, a genetic search of the
 // plane (nx, ny) on the rigidity criterion xi2 (paper section 3), then
@@ -73,7 +73,7 @@ struct SolveOptions {
   double continuity_sd_deg = 15.0;
   // Rigidity across windows in that choice: the log of each link's length
   // over the first link's departs from the clip's median by this sd.
-  double length_ratio_sd = 0.05;  // dimensionless (about 5 %), > 0
+  double length_ratio_sd = 0.05;      // dimensionless (about 5 %), > 0
   unsigned long long seed = 1;        // seeds every window's GA
   double known_thigh_length_m = 0.0;  // metres; 0 = unknown -> unit "thigh"
   // Hidden markers. A frame is fitted when at least two of a chain's joints
@@ -83,7 +83,7 @@ struct SolveOptions {
   // at most this many frames. Beyond the last (or before the first) frame
   // that sees it, only a middle joint solved from the lengths gets a prior:
   // its angles extrapolated linearly, up to this many frames.
-  int max_fill_frames = 8;       // frames, >= 0
+  int max_fill_frames = 8;         // frames, >= 0
   double fill_angle_sd_deg = 6.0;  // prior sd of an interpolated angle, deg
   // The pelvis prior: a leg's hidden waist lies near where the line from
   // the other leg's waist (solved first: the leg whose waist is detected
@@ -128,7 +128,7 @@ struct SolveOptions {
   // scale that relates the legs), with this relative sd.
   bool equal_legs = true;
   double leg_length_sd = 0.03;  // relative, > 0
-  double prior_pixel_sd = 0.5;    // pixels a prior sd weighs as, > 0
+  double prior_pixel_sd = 0.5;  // pixels a prior sd weighs as, > 0
   // The whole-clip model fitted after the windows (clip_model.h).
   ClipModelOptions clip;
   // Throws InputError naming the bad field and value.
@@ -146,11 +146,11 @@ struct WindowSolution {
   int num_frames = 0;  // rows fitted (at least two chain joints anchored)
   int num_frames_all_detected = 0;  // of those, rows with every marker seen
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, z > 0
-  double d = 0.0;              // plane: normal . X = d, output units
-  double scale = 1.0;          // output units per plane unit (D = 1 / |n_u|)
-  double cost = 0.0;           // final 1/2 sum of squared pixel residuals, px^2
-  double xi = 0.0;             // alpha xi1 + beta xi2 at the final plane
-  double rms_px = 0.0;         // RMS marker reprojection error, pixels
+  double d = 0.0;       // plane: normal . X = d, output units
+  double scale = 1.0;   // output units per plane unit (D = 1 / |n_u|)
+  double cost = 0.0;    // final 1/2 sum of squared pixel residuals, px^2
+  double xi = 0.0;      // alpha xi1 + beta xi2 at the final plane
+  double rms_px = 0.0;  // RMS marker reprojection error, pixels
   // Angle between the normal and the line of sight to the window's points,
   // degrees (0 = the plane faces the camera, 90 = seen edge-on). Depth is
   // the worse determined the larger it is (coplanar run warns beyond
@@ -184,7 +184,7 @@ struct SolveResult {
   // Output units per plane unit of windows[0] (each window has its own:
   // WindowSolution::scale).
   double scale_to_unit = 1.0;
-  double seconds = 0.0;  // wall time of SolveTracks
+  double seconds = 0.0;   // wall time of SolveTracks
   ClipModelSummary clip;  // the whole-clip model (when enabled)
   std::string BriefReport() const;
 };

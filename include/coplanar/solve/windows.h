@@ -1,6 +1,6 @@
 #pragma once
-// "Virtual planes" (Pan & Ma section 4.2; docs/reference.md "Windows"): real gait
-// is planar only over short stretches, so the frames are cut into windows,
+// "Virtual planes" (Pan & Ma section 4.2; docs/reference.md "Windows"): real
+// gait is planar only over short stretches, so the frames are cut into windows,
 // each with its own plane. A window starts with `min_frames` frames and
 // grows by `step_frames` while its error (RMS reprojection, pixels) stays
 // under `threshold_px` and it is shorter than `max_frames`; then a new
@@ -12,8 +12,8 @@
 namespace coplanar {
 
 struct WindowOptions {
-  int min_frames = 15;        // frames a new window starts with (raised to
-                              // what the model needs: Table 1), >= 2
+  int min_frames = 15;  // frames a new window starts with (raised to
+                        // what the model needs: Table 1), >= 2
   // Longest window, frames; 0 = unlimited. Each growth step refits the
   // whole window, so a window of n frames costs O(n^2 / step_frames): the
   // bound keeps the selection linear in the clip's length (a planar clip

@@ -102,7 +102,7 @@ struct TrackerOptions {
   double merged_area_ratio = 1.4;
 
   // --- acquisition of a leg from a chain of blobs ---
-  double link_ratio_max = 2.0;       // longest / shortest link of a chain
+  double link_ratio_max = 2.0;  // longest / shortest link of a chain
   // The chain's first link's angle from image vertical (the thigh hangs
   // from the waist); the links below it may point anywhere (a running
   // shank swings back to horizontal and above).
@@ -112,8 +112,8 @@ struct TrackerOptions {
   // (tests/data/video/sports2d_demo.mp4) form a leg; running legs are
   // acquired in the frames they bend less.
   double max_bend_deg = 100.0;
-  double min_link_radii = 4.0;       // shortest link, in marker radii
-  double radius_ratio_max = 1.3;     // largest / smallest marker of a chain
+  double min_link_radii = 4.0;    // shortest link, in marker radii
+  double radius_ratio_max = 1.3;  // largest / smallest marker of a chain
   // Frames in which the chain's blobs were all seen with constant link
   // lengths (twice as many for the first leg, with no other to compare).
   int confirm_frames = 3;
@@ -132,7 +132,7 @@ struct TrackedMarker {
   // Distorted image pixel: the detection, the prediction, or NaN (lost).
   Eigen::Vector2d pixel{NAN, NAN};
   MarkerStatus status = MarkerStatus::kLost;
-  int detection = -1;     // index into the frame's detections when detected
+  int detection = -1;      // index into the frame's detections when detected
   double radius_px = 0.0;  // running marker radius (0 until first seen)
   double sd_px = NAN;      // the detection's position sd when detected
 };
@@ -146,14 +146,14 @@ struct TrackerFrame {
 // Counts over the clip so far.
 struct TrackerStats {
   long frames = 0;
-  long detections = 0;            // detections given to Update()
+  long detections = 0;              // detections given to Update()
   std::vector<long> blobs_per_leg;  // detections of each leg's colour
-  std::vector<int> acquisitions;  // per leg: times the leg was acquired
-  long refused_partial = 0;       // blobs refused as partly hidden / merged
-  long measured_partial = 0;      // partly covered blobs measured by circle
-  long refused_geometry = 0;      // blobs refused by the chain lengths
-  long reacquired = 0;            // lost markers found again
-  long backfilled = 0;            // marker-frames filled in afterwards
+  std::vector<int> acquisitions;    // per leg: times the leg was acquired
+  long refused_partial = 0;         // blobs refused as partly hidden / merged
+  long measured_partial = 0;        // partly covered blobs measured by circle
+  long refused_geometry = 0;        // blobs refused by the chain lengths
+  long reacquired = 0;              // lost markers found again
+  long backfilled = 0;              // marker-frames filled in afterwards
 };
 
 class MarkerTracker {
