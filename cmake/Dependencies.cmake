@@ -7,6 +7,9 @@ find_package(Ceres REQUIRED)
 find_package(PkgConfig REQUIRED)
 # FFmpeg ships no CMake package.
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+# libyaml, the reference YAML parser, reads camera and marker-set files
+# (OpenCV 4.6's own YAML parser hangs on some malformed files).
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 if(COPLANAR_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -6,10 +6,10 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "config_tree.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/lens_check.h"
 #include "coplanar/core/output_dir.h"
-#include "yaml_check.h"
 
 namespace coplanar {
 
@@ -38,88 +38,89 @@ const char* const kExtraCoefficientNames[] = {"k4", "k5", "k6",    "s1",   "s2",
 // the ROS/Kalibr convention (`distortion_model: equidistant`) store another
 // model's coefficients under the same key: reading them as k1 k2 p1 p2 would
 // be silently wrong, so they are refused with the key that says so.
-void RefuseOtherDistortionModels(const cv::FileStorage& fs,
+void RefuseOtherDistortionModels(const ConfigNode& root,
                                  const std::string& path) {
-  cv::FileNode fisheye = fs["fisheye_model"];
-  if (!fisheye.empty() && (fisheye.isInt() || fisheye.isReal()) &&
-      fisheye.real() != 0.0) {
+  const ConfigNode& fisheye = root["fisheye_model"];
+  if (fisheye.IsNumber() && fisheye.Number() != 0.0) {
     ThrowInputError(path,
                     "'fisheye_model' is set: OpenCV's fisheye model is not "
                     "supported; recalibrate with the standard model "
                     "(coplanar calibrate)");
   }
-  cv::FileNode model = fs["distortion_model"];
-  if (!model.empty() && model.isString()) {
-    std::string name = model.string();
+  const ConfigNode& model = root["distortion_model"];
+  if (model.IsScalar() && !model.IsNumber()) {
+    std::string name = model.text;
     for (char& c : name) c = static_cast<char>(std::tolower(c));
     if (name != "plumb_bob" && name != "radtan" &&
         name != "radial-tangential" && name != "opencv" && name != "pinhole" &&
         !name.empty()) {
-      ThrowInputError(path, "'distortion_model' is '" + model.string() +
+      ThrowInputError(path, "'distortion_model' is '" + model.text +
                                 "': only the standard OpenCV model "
                                 "(plumb_bob: k1 k2 p1 p2 k3) is supported");
     }
   }
 }
 
+// An !!opencv-matrix (or ROS's {rows, cols, data}) as rows x cols numbers,
+// row-major; its declared size is checked before anything is allocated.
+std::vector<double> ReadMatrix(const ConfigNode& m, const char* name,
+                               const std::string& path, int* rows_out,
+                               int* cols_out) {
+  const ConfigNode &rows = m["rows"], &cols = m["cols"], &data = m["data"];
+  auto small_count = [](const ConfigNode& n) {
+    return n.IsNumber() && n.Number() >= 1 && n.Number() <= 16 &&
+           n.Number() == std::floor(n.Number());
+  };
+  if (!m.IsMap() || !small_count(rows) || !small_count(cols) ||
+      !data.IsSequence() ||
+      data.size() != static_cast<size_t>(rows.Number() * cols.Number())) {
+    ThrowInputError(path, std::string("'") + name +
+                              "' is not an !!opencv-matrix of at most 16x16 "
+                              "with rows x cols data values");
+  }
+  std::vector<double> values;
+  for (const ConfigNode& v : data.items) {
+    if (!v.IsNumber()) {
+      ThrowInputError(path, std::string("'") + name + "' has a value '" +
+                                v.text + "' that is not a number (line " +
+                                std::to_string(v.line) + ")");
+    }
+    values.push_back(v.Number());
+  }
+  *rows_out = static_cast<int>(rows.Number());
+  *cols_out = static_cast<int>(cols.Number());
+  return values;
+}
+
 Camera ReadCameraFile(const std::string& path) {
-  CheckSingleYamlDocument(path);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) {
-      ThrowInputError(path, "cannot open camera file");
-    }
-  } catch (const cv::Exception&) {
-    ThrowInputError(path, "not an OpenCV FileStorage YAML/XML camera file");
-  }
-  auto node = [&](const char* a, const char* b) {
-    cv::FileNode n = fs[a];
-    return n.empty() ? fs[b] : n;
+  const ConfigNode root = ReadConfigFile(path);
+  // OpenCV's calibration sample writes Camera_Matrix; calibrate and ROS
+  // write camera_matrix.
+  auto node = [&](const char* a, const char* b) -> const ConfigNode& {
+    const ConfigNode& n = root[a];
+    return n.Missing() ? root[b] : n;
   };
-  // A matrix's declared size before OpenCV allocates it (a fuzzed "cols"
-  // asked for 48 GB): small, and as many data values as it says.
-  auto check_size = [&](const cv::FileNode& m, const char* name) {
-    const cv::FileNode rows = m["rows"], cols = m["cols"], data = m["data"];
-    if (!m.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq() ||
-        static_cast<int>(rows) < 1 || static_cast<int>(rows) > 16 ||
-        static_cast<int>(cols) < 1 || static_cast<int>(cols) > 16 ||
-        data.size() != static_cast<size_t>(static_cast<int>(rows) *
-                                           static_cast<int>(cols))) {
-      ThrowInputError(path, std::string("'") + name +
-                                "' is not an !!opencv-matrix of at most 16x16 "
-                                "with rows x cols data values");
-    }
-  };
-  cv::Mat K, dist;
-  try {
-    cv::FileNode k_node = node("camera_matrix", "Camera_Matrix");
-    if (k_node.empty()) ThrowInputError(path, "no 'camera_matrix' entry");
-    check_size(k_node, "camera_matrix");
-    k_node >> K;
-    cv::FileNode d_node =
-        node("distortion_coefficients", "Distortion_Coefficients");
-    if (!d_node.empty()) {
-      check_size(d_node, "distortion_coefficients");
-      d_node >> dist;
-    }
-  } catch (const cv::Exception&) {
+  const ConfigNode& k_node = node("camera_matrix", "Camera_Matrix");
+  if (k_node.Missing()) ThrowInputError(path, "no 'camera_matrix' entry");
+  int rows = 0, cols = 0;
+  const std::vector<double> K =
+      ReadMatrix(k_node, "camera_matrix", path, &rows, &cols);
+  if (rows != 3 || cols != 3) {
     ThrowInputError(path, "'camera_matrix' is not a 3x3 matrix");
   }
-  if (K.rows != 3 || K.cols != 3) {
-    ThrowInputError(path, "'camera_matrix' is not a 3x3 matrix");
-  }
-  K.convertTo(K, CV_64F);
   Camera camera;
-  camera.fx = K.at<double>(0, 0);
-  camera.fy = K.at<double>(1, 1);
-  camera.cx = K.at<double>(0, 2);
-  camera.cy = K.at<double>(1, 2);
+  camera.fx = K[0];
+  camera.fy = K[4];
+  camera.cx = K[2];
+  camera.cy = K[5];
   camera.distortion = {0, 0, 0, 0, 0};
-  RefuseOtherDistortionModels(fs, path);
-  if (!dist.empty()) {
-    dist.convertTo(dist, CV_64F);
-    dist = dist.reshape(1, 1);
-    const int count = dist.cols;
+  RefuseOtherDistortionModels(root, path);
+  const ConfigNode& d_node =
+      node("distortion_coefficients", "Distortion_Coefficients");
+  if (!d_node.Missing()) {
+    const std::vector<double> dist =
+        ReadMatrix(d_node, "distortion_coefficients", path, &rows, &cols);
+    const int count = static_cast<int>(dist.size());
     if (count != 4 && count != 5 && count != 8 && count != 12 && count != 14) {
       ThrowInputError(path, "'distortion_coefficients' has " +
                                 std::to_string(count) +
@@ -129,7 +130,7 @@ Camera ReadCameraFile(const std::string& path) {
     // Only k1 k2 p1 p2 k3 are modelled (here and in the solver's projection):
     // longer vectors load only when their extra terms are zero.
     for (int i = 5; i < count; ++i) {
-      if (dist.at<double>(0, i) != 0.0) {
+      if (dist[i] != 0.0) {
         ThrowInputError(path, "'distortion_coefficients' has " +
                                   std::to_string(count) + " values with " +
                                   kExtraCoefficientNames[i - 5] +
@@ -138,15 +139,13 @@ Camera ReadCameraFile(const std::string& path) {
                                   "recalibrate with 5 coefficients");
       }
     }
-    for (int i = 0; i < std::min(5, count); ++i) {
-      camera.distortion[i] = dist.at<double>(0, i);
-    }
+    for (int i = 0; i < std::min(5, count); ++i) camera.distortion[i] = dist[i];
   }
   auto read_int = [&](const char* a, const char* b) {
-    cv::FileNode n = node(a, b);
-    if (n.empty()) return 0;
-    const double v = n.real();  // range-checked before the cast (fuzz/)
-    if (!(v >= 0 && v <= 1e6)) {
+    const ConfigNode& n = node(a, b);
+    if (n.Missing()) return 0;
+    const double v = n.Number();  // range-checked before the cast (fuzz/)
+    if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) {
       ThrowInputError(path, std::string(a) + " is not an image size in pixels");
     }
     return static_cast<int>(v);
@@ -158,18 +157,7 @@ Camera ReadCameraFile(const std::string& path) {
 }
 }  // namespace
 
-Camera Camera::Load(const std::string& path) {
-  // OpenCV's parser throws cv::Exception or std::length_error on some
-  // malformed files (found by fuzz/): bad input, not an internal error.
-  try {
-    return ReadCameraFile(path);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception&) {
-    ThrowInputError(path,
-                    "not a readable OpenCV FileStorage YAML/XML camera file");
-  }
-}
+Camera Camera::Load(const std::string& path) { return ReadCameraFile(path); }
 
 void Camera::Save(const std::string& path) const {
   // In memory, then one checked write (FileStorage reports no write error).

@@ -53,6 +53,8 @@ void RemoveTree(int parent, const char* name, int depth) {
 }
 
 volatile std::sig_atomic_t g_hold = 0;
+// Set once the run's result has been swapped into place (MarkResultCommitted).
+volatile std::sig_atomic_t g_committed = 0;
 
 extern "C" void CleanUpAndExit(int) {
   if (g_hold) {
@@ -76,6 +78,10 @@ bool AnyCleanup() {
 }
 
 extern "C" void RecordSignal(int signal) {
+  // The new result is complete and in place: the run ends in moments with
+  // exit 0, which is what the folder holds. (SA_RESETHAND: a second signal
+  // still ends the process at once.)
+  if (g_committed) return;
   if (!AnyCleanup()) {  // nothing to undo: end now, as by default
     std::signal(signal, SIG_DFL);
     ::raise(signal);
@@ -102,6 +108,12 @@ int RegisterInterruptCleanup(const std::string& path, char kind) {
 }
 
 void HoldInterruptCleanup(bool hold) { g_hold = hold ? 1 : 0; }
+
+void MarkResultCommitted() {
+  g_committed = 1;
+  g_signal = 0;
+  ::alarm(0);
+}
 
 void UnregisterInterruptCleanup(int slot) {
   if (slot >= 0 && slot < 16) g_cleanup[slot].used = 0;

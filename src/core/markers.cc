@@ -4,10 +4,10 @@
 #include <opencv2/core.hpp>
 #include <set>
 
+#include "config_tree.h"
 #include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
-#include "yaml_check.h"
 
 namespace coplanar {
 
@@ -36,25 +36,20 @@ MarkerSet MarkerSet::Default() {
 
 namespace {
 MarkerSet ReadMarkerSetFile(const std::string& path) {
-  CheckSingleYamlDocument(path);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) {
-      ThrowInputError(path, "cannot open marker-set file");
-    }
-  } catch (const cv::Exception&) {
-    ThrowInputError(path, "not an OpenCV FileStorage YAML marker-set file");
-  }
+  const ConfigNode root = ReadConfigFile(path);
   MarkerSet set;
   // Numbers read as doubles and range-checked before any cast to int (a
   // cast of .Inf or 1e300 is undefined).
-  auto number = [&](const cv::FileNode& n, const std::string& what) {
-    if (!n.isReal() && !n.isInt()) {
-      ThrowInputError(path, what + " is not a number");
+  auto number = [&](const ConfigNode& n, const std::string& what) {
+    if (!n.IsNumber()) {
+      ThrowInputError(path,
+                      what + " is not a number" +
+                          (n.line ? " (line " + std::to_string(n.line) + ")"
+                                  : std::string()));
     }
-    return static_cast<double>(n.real());
+    return n.Number();
   };
-  auto integer = [&](const cv::FileNode& n, const std::string& what, int lo,
+  auto integer = [&](const ConfigNode& n, const std::string& what, int lo,
                      int hi) {
     const double v = number(n, what);
     if (!(v >= lo && v <= hi) || v != std::floor(v)) {
@@ -64,32 +59,31 @@ MarkerSet ReadMarkerSetFile(const std::string& path) {
     }
     return static_cast<int>(v);
   };
-  if (!fs["min_radius_px"].empty()) {
-    set.min_radius_px = number(fs["min_radius_px"], "min_radius_px");
+  if (!root["min_radius_px"].Missing()) {
+    set.min_radius_px = number(root["min_radius_px"], "min_radius_px");
   }
-  if (!fs["max_radius_px"].empty()) {
-    set.max_radius_px = number(fs["max_radius_px"], "max_radius_px");
+  if (!root["max_radius_px"].Missing()) {
+    set.max_radius_px = number(root["max_radius_px"], "max_radius_px");
   }
-  cv::FileNode legs = fs["legs"];
-  if (legs.empty() || !legs.isSeq()) {
-    ThrowInputError(path, "no 'legs' list");
-  }
-  for (const cv::FileNode& node : legs) {
+  const ConfigNode& legs = root["legs"];
+  if (!legs.IsSequence()) ThrowInputError(path, "no 'legs' list");
+  for (const ConfigNode& node : legs.items) {
     LegMarkers leg;
-    leg.name = static_cast<std::string>(node["name"]);
+    const ConfigNode& name = node["name"];
+    if (name.IsScalar()) leg.name = name.text;
     if (leg.name.empty()) ThrowInputError(path, "a leg has no 'name'");
-    cv::FileNode joints = node["joints"];
-    if (joints.empty() || !joints.isSeq()) {
+    const ConfigNode& joints = node["joints"];
+    if (!joints.IsSequence() || joints.size() == 0) {
       ThrowInputError(path, "leg '" + leg.name + "' has no 'joints' list");
     }
-    for (const cv::FileNode& j : joints) {
-      if (!j.isString()) {
+    for (const ConfigNode& j : joints.items) {
+      if (!j.IsScalar() || j.IsNumber() || j.text.empty()) {
         ThrowInputError(path, "leg '" + leg.name + "': a joint is not a name");
       }
-      leg.joints.push_back(static_cast<std::string>(j));
+      leg.joints.push_back(j.text);
     }
-    cv::FileNode hsv = node["hsv"];
-    if (hsv.empty() || !hsv.isSeq() || hsv.size() != 6) {
+    const ConfigNode& hsv = node["hsv"];
+    if (!hsv.IsSequence() || hsv.size() != 6) {
       ThrowInputError(path, "leg '" + leg.name +
                                 "': 'hsv' must be [hue_min, hue_max, "
                                 "sat_min, sat_max, val_min, val_max]");
@@ -101,8 +95,8 @@ MarkerSet ReadMarkerSetFile(const std::string& path) {
                   integer(hsv[3], hsv_what + " sat_max", 0, 255),
                   integer(hsv[4], hsv_what + " val_min", 0, 255),
                   integer(hsv[5], hsv_what + " val_max", 0, 255)};
-    cv::FileNode paint = node["paint_bgr"];
-    if (!paint.empty() && paint.isSeq() && paint.size() == 3) {
+    const ConfigNode& paint = node["paint_bgr"];
+    if (paint.IsSequence() && paint.size() == 3) {
       const std::string what = "leg '" + leg.name + "': paint_bgr";
       leg.paint_b = integer(paint[0], what, 0, 255);
       leg.paint_g = integer(paint[1], what, 0, 255);
@@ -116,16 +110,7 @@ MarkerSet ReadMarkerSetFile(const std::string& path) {
 }  // namespace
 
 MarkerSet MarkerSet::Load(const std::string& path) {
-  // OpenCV's parser throws cv::Exception or std::length_error on some
-  // malformed files (found by fuzz/): bad input, not an internal error.
-  try {
-    return ReadMarkerSetFile(path);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception&) {
-    ThrowInputError(path,
-                    "not a readable OpenCV FileStorage YAML marker-set file");
-  }
+  return ReadMarkerSetFile(path);
 }
 
 void MarkerSet::Save(const std::string& path) const {

@@ -307,6 +307,10 @@ void OutputDir::Commit() {
     Hold() { HoldInterruptCleanup(true); }
     ~Hold() { HoldInterruptCleanup(false); }
   } hold;
+  // A signal that came before the swap stops the run here: the previous
+  // result stays. One that comes during the swap is recorded only, and
+  // cleared once the new result is in place (MarkResultCommitted).
+  ThrowIfInterrupted();
   const bool had_old = fs::exists(dir_, ec);
   if (had_old) {
     const std::string foreign = ForeignEntry(dir_);
@@ -336,6 +340,7 @@ void OutputDir::Commit() {
                                     : ""));
   }
   committed_ = true;
+  MarkResultCommitted();
   SyncPath(parent_, true);
   if (had_old) {
     fs::remove_all(aside_, ec);

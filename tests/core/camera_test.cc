@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "coplanar/core/error.h"
 #include "test_util.h"
 
@@ -50,6 +54,85 @@ TEST(Camera, LoadRejectsMissingMatrixAndBadFocalNamingTheFile) {
   bad.Save(dir / "zero.yml");
   EXPECT_THROW(Camera::Load(dir / "zero.yml"), InputError);
   EXPECT_THROW(Camera::Load(dir / "absent.yml"), InputError);
+}
+
+// The same camera in the three forms users bring: OpenCV's calibration
+// sample writes XML by default, ROS's camera_info YAML has no directive and
+// plain maps for matrices, OpenCV also writes JSON.
+TEST(Camera, LoadsOpenCvXmlRosYamlAndJson) {
+  testing::TempDir dir("camera-forms");
+  testing::WriteText(
+      dir / "cam.xml",
+      "<?xml version=\"1.0\"?>\n<opencv_storage>\n"
+      "<image_width>640</image_width><image_height>480</image_height>\n"
+      "<camera_matrix type_id=\"opencv-matrix\"><rows>3</rows><cols>3</cols>"
+      "<dt>d</dt><data>500. 0. 320. 0. 501. 240. 0. 0. 1.</data>"
+      "</camera_matrix>\n"
+      "<distortion_coefficients type_id=\"opencv-matrix\"><rows>1</rows>"
+      "<cols>5</cols><dt>d</dt><data>-0.1 0.01 0. 0. 0.</data>"
+      "</distortion_coefficients>\n</opencv_storage>\n");
+  testing::WriteText(dir / "ros.yaml",
+                     "image_width: 640\nimage_height: 480\n"
+                     "camera_name: front\ncamera_matrix:\n  rows: 3\n"
+                     "  cols: 3\n  data: [500, 0, 320, 0, 501, 240, 0, 0, 1]\n"
+                     "distortion_model: plumb_bob\n"
+                     "distortion_coefficients:\n  rows: 1\n  cols: 5\n"
+                     "  data: [-0.1, 0.01, 0, 0, 0]\n");
+  testing::WriteText(
+      dir / "cam.json",
+      "{\n  \"image_width\": 640,\n  \"image_height\": 480,\n"
+      "  \"camera_matrix\": {\"type_id\": \"opencv-matrix\", \"rows\": 3, "
+      "\"cols\": 3, \"dt\": \"d\", \"data\": [500.0, 0.0, 320.0, 0.0, 501.0, "
+      "240.0, 0.0, 0.0, 1.0]},\n  \"distortion_coefficients\": {\"type_id\": "
+      "\"opencv-matrix\", \"rows\": 1, \"cols\": 5, \"dt\": \"d\", \"data\": "
+      "[-0.1, 0.01, 0.0, 0.0, 0.0]}\n}\n");
+  for (const char* name : {"cam.xml", "ros.yaml", "cam.json"}) {
+    SCOPED_TRACE(name);
+    const Camera camera = Camera::Load(dir / name);
+    EXPECT_EQ(camera.width, 640);
+    EXPECT_EQ(camera.height, 480);
+    EXPECT_DOUBLE_EQ(camera.fx, 500);
+    EXPECT_DOUBLE_EQ(camera.fy, 501);
+    EXPECT_DOUBLE_EQ(camera.cx, 320);
+    EXPECT_DOUBLE_EQ(camera.cy, 240);
+    EXPECT_DOUBLE_EQ(camera.distortion[0], -0.1);
+    EXPECT_DOUBLE_EQ(camera.distortion[1], 0.01);
+  }
+}
+
+// What the YAML reader refuses, each with the file and the line.
+TEST(Camera, MalformedYamlIsRefusedNamingTheFileAndLine) {
+  testing::TempDir dir("camera-bad-yaml");
+  const std::string matrix =
+      "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+      "   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"image_width: 640\nimage_width: 641\n" + matrix,
+       "key 'image_width' appears twice (line 2)"},
+      {"size: &a 640\nimage_width: *a\n" + matrix, "alias"},
+      {matrix + "---\n" + matrix, "a second YAML document (line 6)"},
+      {"image_width: [640\n" + matrix, "not valid YAML"},
+      {std::string(100, '[') + "1" + std::string(100, ']') + "\n",
+       "nested more than 64 levels"},
+      {"- 1\n- 2\n", "not a map"},
+      {"", "empty"},
+      {"camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+       "   data: [ 500., 0., 320., 0., x, 240., 0., 0., 1. ]\n",
+       "not a number (line 5)"},
+  };
+  int i = 0;
+  for (const auto& [text, expected] : cases) {
+    const std::string path = dir / ("bad" + std::to_string(i++) + ".yml");
+    testing::WriteText(path, text);
+    try {
+      Camera::Load(path);
+      ADD_FAILURE() << text << ": accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(expected), std::string::npos) << what;
+    }
+  }
 }
 
 TEST(Camera, UndistortInvertsDistortion) {

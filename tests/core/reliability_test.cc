@@ -421,18 +421,19 @@ TEST(Reliability, Case06_SignalEndsARunStuckInALibrary) {
 }
 
 // OpenCV 4.6's YAML parser never returns on these files (found by
-// fuzz/fuzz_markers_yaml and fuzz/fuzz_camera; an upstream bug): each holds
-// a second document or directive, text after '---' or bytes that are
-// not printable UTF-8, which coplanar refuses before OpenCV reads the
-// file. Were the guard gone, this test would hang, not pass.
+// fuzz/fuzz_markers_yaml and fuzz/fuzz_camera; an upstream bug). coplanar
+// reads YAML with libyaml instead: each is refused with a message naming the
+// file and the line. Were OpenCV's parser back, this test would hang.
 TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
   const std::string data = std::string(COPLANAR_TEST_DATA_DIR) + "/fuzz/";
   const std::vector<std::pair<std::string, bool>> files = {
       {"markers_yaml/opencv-4.6-hang-second-document.yml", false},
       {"markers_yaml/opencv-4.6-hang-directive-after-dashes.yml", false},
       {"markers_yaml/opencv-4.6-hang-stray-bytes-after-dashes.yml", false},
+      {"markers_yaml/opencv-4.6-hang-junk-after-directive.yml", false},
       {"camera/opencv-4.6-hang-text-after-dashes.yml", true},
       {"camera/opencv-4.6-hang-directive-after-dashes.yml", true},
+      {"camera/opencv-4.6-hang-indented-directive.yml", true},
   };
   for (const auto& [name, is_camera] : files) {
     const std::string path = data + name;
@@ -446,11 +447,8 @@ TEST(Reliability, Case10_YamlOpenCvWouldHangOnIsRefused) {
       ADD_FAILURE() << path << ": accepted";
     } catch (const InputError& e) {
       const std::string what = e.what();
-      EXPECT_NE(what.find(path), std::string::npos) << what;
-      EXPECT_TRUE(what.find("one document per file") != std::string::npos ||
-                  what.find("text after '---'") != std::string::npos ||
-                  what.find("printable UTF-8") != std::string::npos)
-          << what;
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     }
   }
   // What OpenCV writes, and the bundled files, still read.

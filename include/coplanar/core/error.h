@@ -59,6 +59,11 @@ void UnregisterInterruptCleanup(int slot);
 // While held (the folder swap), the handler's cleanup waits: it never
 // removes a staging folder that is being renamed into place.
 void HoldInterruptCleanup(bool hold);
+// Called by the folder swap the moment the new result is in place (held:
+// no cleanup runs meanwhile). From then on a signal no longer stops the
+// run: the exit status says what the folder holds (0: the new result;
+// 130/143: the previous one, untouched).
+void MarkResultCommitted();
 // The recorded signal, 0 when none arrived.
 int InterruptSignal();
 // Throws Interrupted when a signal was recorded.
