@@ -5,6 +5,7 @@
 // direction in front of the camera.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -73,16 +74,98 @@ struct LegSeries {
   Series hip, knee, ankle, heel, toe;
 };
 
-}  // namespace
+struct PelvisMarkers {
+  int r_asis, l_asis, sacrum, r_psis, l_psis;  // -1 when absent
+};
 
-std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
-  const MocapOptions& mo = options.mocap;
-  const MocapData data = ReadMocap(mo.path);
+// Each leg's waist from the pelvis markers: the hip joint centre, moved out
+// to the lateral hip (waist_at_trochanter).
+void WaistsFromPelvis(const MocapData& data, const MocapOptions& mo,
+                      const PelvisMarkers& pelvis,
+                      std::array<LegSeries, 2>& legs) {
   const std::string& path = mo.path;
-  if (data.num_frames() < 2)
-    ThrowInputError(path, "needs at least 2 frames of motion");
+  const int r_asis = pelvis.r_asis, l_asis = pelvis.l_asis,
+            sacrum = pelvis.sacrum, r_psis = pelvis.r_psis,
+            l_psis = pelvis.l_psis;
+  const char* side_names[2] = {"right", "left"};
 
-  // --- markers to joints ---
+  // Hip joint centres (Bell et al. 1990) in the pelvis frame: origin at
+  // the ASIS midpoint, x anterior, y up, z right; IAD = inter-ASIS
+  // distance: (-0.19, -0.30, +/-0.36) IAD.
+  const Series ra = Column(data, r_asis), la = Column(data, l_asis);
+  const Series sa = Column(data, sacrum), rp = Column(data, r_psis),
+               lp = Column(data, l_psis);
+  Series hjc[2] = {Series(data.num_frames()), Series(data.num_frames())};
+  for (int f = 0; f < data.num_frames(); ++f) {
+    const Eigen::Vector3d back =
+        sacrum >= 0 ? sa[f] : Eigen::Vector3d(0.5 * (rp[f] + lp[f]));
+    const Eigen::Vector3d origin = 0.5 * (ra[f] + la[f]);
+    const double iad = (ra[f] - la[f]).norm();
+    Eigen::Vector3d z = (ra[f] - la[f]).normalized();
+    Eigen::Vector3d x = origin - back;
+    x = (x - x.dot(z) * z).normalized();
+    const Eigen::Vector3d y = z.cross(x);
+    for (int leg = 0; leg < 2; ++leg) {
+      const double side = leg == 0 ? 1.0 : -1.0;
+      hjc[leg][f] = origin + iad * (-0.19 * x - 0.30 * y + side * 0.36 * z);
+    }
+  }
+  // The marker protocol puts the waist marker on the lateral hip (over
+  // the greater trochanter), a skin marker like the lateral knee and
+  // ankle ones. Virtual trochanter: the hip joint centre moved along
+  // the femur's medio-lateral axis (medial -> lateral knee marker, made
+  // perpendicular to the femur's long axis, hip centre -> knee centre)
+  // by the lateral knee marker's mean offset from the knee centre (half
+  // the knee width), so the marker moves with the thigh as a skin
+  // marker does.
+  for (int leg = 0; leg < 2 && mo.waist_at_trochanter; ++leg) {
+    const std::string P = leg == 0 ? "R" : "L";
+    const int medial =
+        FindAny(data, {P + ".Knee.Medial", P + "MKNE", P + "KneeMedial",
+                       P + ".Knee.Med", P + "MFC"});
+    const std::string& waist_name = leg == 0 ? mo.right_waist : mo.left_waist;
+    if (!waist_name.empty()) continue;
+    if (medial < 0) {
+      Warn(path + ": no medial knee marker for the " + side_names[leg] +
+           " leg; its waist is the hip joint centre (medial), not the "
+           "lateral hip");
+      continue;
+    }
+    const Series med = Column(data, medial);
+    const Series& lat = legs[leg].knee;
+    double sum = 0.0;
+    int count = 0;
+    for (int f = 0; f < data.num_frames(); ++f) {
+      if (!med[f].allFinite() || !lat[f].allFinite()) continue;
+      sum += 0.5 * (lat[f] - med[f]).norm();
+      ++count;
+    }
+    if (count == 0) continue;
+    const double offset = sum / count;
+    for (int f = 0; f < data.num_frames(); ++f) {
+      const Eigen::Vector3d& h = hjc[leg][f];
+      if (!med[f].allFinite() || !lat[f].allFinite() || !h.allFinite()) {
+        hjc[leg][f] = Eigen::Vector3d::Constant(kNaN);
+        continue;
+      }
+      const Eigen::Vector3d centre = 0.5 * (lat[f] + med[f]);
+      const Eigen::Vector3d along = (centre - h).normalized();
+      Eigen::Vector3d ml = lat[f] - med[f];
+      ml -= ml.dot(along) * along;
+      hjc[leg][f] = h + offset * ml.normalized();
+    }
+  }
+  if (mo.right_waist.empty()) legs[0].hip = hjc[0];
+  if (mo.left_waist.empty()) legs[1].hip = hjc[1];
+}
+
+// The recording's markers for each leg's waist, knee, ankle, heel and toe:
+// named by the options or found among the usual Plug-in Gait / CAST /
+// Helen Hayes labels; the waist is the lateral hip (virtual trochanter)
+// from the hip joint centre when the pelvis markers allow.
+void MapMarkersToJoints(const MocapData& data, const MocapOptions& mo,
+                        std::array<LegSeries, 2>& legs) {
+  const std::string& path = mo.path;
   auto required = [&](const std::string& given,
                       const std::vector<std::string>& auto_names,
                       const std::string& what, const std::string& flag) {
@@ -106,7 +189,6 @@ std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
   const int l_psis = FindAny(data, {"L.PSIS", "LPSI", "LPSIS"});
   const bool pelvis_ok = r_asis >= 0 && l_asis >= 0 &&
                          (sacrum >= 0 || (r_psis >= 0 && l_psis >= 0));
-  LegSeries legs[2];
   const char* side_names[2] = {"right", "left"};
   for (int leg = 0; leg < 2; ++leg) {
     const std::string P = leg == 0 ? "R" : "L";
@@ -149,81 +231,21 @@ std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
       legs[leg].hip = Column(data, w);
     }
   }
-  if (mo.right_waist.empty() || mo.left_waist.empty()) {
-    if (pelvis_ok) {
-      // Hip joint centres (Bell et al. 1990) in the pelvis frame: origin at
-      // the ASIS midpoint, x anterior, y up, z right; IAD = inter-ASIS
-      // distance: (-0.19, -0.30, +/-0.36) IAD.
-      const Series ra = Column(data, r_asis), la = Column(data, l_asis);
-      const Series sa = Column(data, sacrum), rp = Column(data, r_psis),
-                   lp = Column(data, l_psis);
-      Series hjc[2] = {Series(data.num_frames()), Series(data.num_frames())};
-      for (int f = 0; f < data.num_frames(); ++f) {
-        const Eigen::Vector3d back =
-            sacrum >= 0 ? sa[f] : Eigen::Vector3d(0.5 * (rp[f] + lp[f]));
-        const Eigen::Vector3d origin = 0.5 * (ra[f] + la[f]);
-        const double iad = (ra[f] - la[f]).norm();
-        Eigen::Vector3d z = (ra[f] - la[f]).normalized();
-        Eigen::Vector3d x = origin - back;
-        x = (x - x.dot(z) * z).normalized();
-        const Eigen::Vector3d y = z.cross(x);
-        for (int leg = 0; leg < 2; ++leg) {
-          const double side = leg == 0 ? 1.0 : -1.0;
-          hjc[leg][f] = origin + iad * (-0.19 * x - 0.30 * y + side * 0.36 * z);
-        }
-      }
-      // The marker protocol puts the waist marker on the lateral hip (over
-      // the greater trochanter), a skin marker like the lateral knee and
-      // ankle ones. Virtual trochanter: the hip joint centre moved along
-      // the femur's medio-lateral axis (medial -> lateral knee marker, made
-      // perpendicular to the femur's long axis, hip centre -> knee centre)
-      // by the lateral knee marker's mean offset from the knee centre (half
-      // the knee width), so the marker moves with the thigh as a skin
-      // marker does.
-      for (int leg = 0; leg < 2 && mo.waist_at_trochanter; ++leg) {
-        const std::string P = leg == 0 ? "R" : "L";
-        const int medial =
-            FindAny(data, {P + ".Knee.Medial", P + "MKNE", P + "KneeMedial",
-                           P + ".Knee.Med", P + "MFC"});
-        const std::string& waist_name =
-            leg == 0 ? mo.right_waist : mo.left_waist;
-        if (!waist_name.empty()) continue;
-        if (medial < 0) {
-          Warn(path + ": no medial knee marker for the " + side_names[leg] +
-               " leg; its waist is the hip joint centre (medial), not the "
-               "lateral hip");
-          continue;
-        }
-        const Series med = Column(data, medial);
-        const Series& lat = legs[leg].knee;
-        double sum = 0.0;
-        int count = 0;
-        for (int f = 0; f < data.num_frames(); ++f) {
-          if (!med[f].allFinite() || !lat[f].allFinite()) continue;
-          sum += 0.5 * (lat[f] - med[f]).norm();
-          ++count;
-        }
-        if (count == 0) continue;
-        const double offset = sum / count;
-        for (int f = 0; f < data.num_frames(); ++f) {
-          const Eigen::Vector3d& h = hjc[leg][f];
-          if (!med[f].allFinite() || !lat[f].allFinite() || !h.allFinite()) {
-            hjc[leg][f] = Eigen::Vector3d::Constant(kNaN);
-            continue;
-          }
-          const Eigen::Vector3d centre = 0.5 * (lat[f] + med[f]);
-          const Eigen::Vector3d along = (centre - h).normalized();
-          Eigen::Vector3d ml = lat[f] - med[f];
-          ml -= ml.dot(along) * along;
-          hjc[leg][f] = h + offset * ml.normalized();
-        }
-      }
-      if (mo.right_waist.empty()) legs[0].hip = hjc[0];
-      if (mo.left_waist.empty()) legs[1].hip = hjc[1];
-    }
+  if ((mo.right_waist.empty() || mo.left_waist.empty()) && pelvis_ok) {
+    WaistsFromPelvis(data, mo, {r_asis, l_asis, sacrum, r_psis, l_psis}, legs);
   }
+}
 
-  // --- gaps and the usable span ---
+// The longest run of recorded frames (from start_s) where every joint of
+// both legs is present, after short gaps are filled.
+struct UsableSpan {
+  int first = -1, length = 0;
+  bool feet = false;  // heel and toe markers present throughout
+};
+
+UsableSpan FindUsableSpan(const MocapData& data, const MocapOptions& mo,
+                          std::array<LegSeries, 2>& legs) {
+  const std::string& path = mo.path;
   const int max_gap =
       std::max(1, static_cast<int>(std::lround(0.1 * data.rate_hz)));
   int filled = 0;
@@ -265,21 +287,23 @@ std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
     }
     return true;
   }();
-  const double span_s = (best_len - 1) / data.rate_hz;
-  const int available =
-      static_cast<int>(std::floor(span_s * options.fps + 1e-9)) + 1;
-  int n = options.NumFrames() > 0 ? options.NumFrames() : available;
-  if (n > available) {
-    Warn(path + ": the recording has " + std::to_string(available) +
-         " frames at " + std::to_string(options.fps).substr(0, 5) +
-         " fps with all joints present; clip has " + std::to_string(available));
-    n = available;
-  }
-  Info(path + ": using recorded frames " + std::to_string(best_a) + ".." +
-       std::to_string(best_a + best_len - 1) + " of " +
-       std::to_string(data.num_frames()));
+  UsableSpan span;
+  span.first = best_a;
+  span.length = best_len;
+  span.feet = feet;
+  return span;
+}
 
-  // --- lab axes ---
+// The lab's vertical (from the legs, snapped to an axis within 30 deg) and
+// the walking direction (the pelvis's travel, or across the hips when
+// walking in place).
+struct LabAxes {
+  Eigen::Vector3d up, forward, right;
+};
+
+LabAxes FindLabAxes(const std::array<LegSeries, 2>& legs,
+                    const UsableSpan& span) {
+  const int best_a = span.first, best_len = span.length;
   Eigen::Vector3d down_sum = Eigen::Vector3d::Zero();
   for (int f = best_a; f < best_a + best_len; ++f) {
     for (const LegSeries& l : legs) down_sum += l.ankle[f] - l.hip[f];
@@ -308,7 +332,39 @@ std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
     forward -= forward.dot(up) * up;
     forward.normalize();
   }
-  const Eigen::Vector3d right = forward.cross(up);
+  return {up, forward, forward.cross(up)};
+}
+
+}  // namespace
+
+std::vector<SynthPose> MocapPoses(const SynthOptions& options) {
+  const MocapOptions& mo = options.mocap;
+  const MocapData data = ReadMocap(mo.path);
+  const std::string& path = mo.path;
+  if (data.num_frames() < 2)
+    ThrowInputError(path, "needs at least 2 frames of motion");
+  std::array<LegSeries, 2> legs;
+  MapMarkersToJoints(data, mo, legs);
+  const UsableSpan span = FindUsableSpan(data, mo, legs);
+  const int best_a = span.first, best_len = span.length;
+  const bool feet = span.feet;
+  const double span_s = (best_len - 1) / data.rate_hz;
+  const int available =
+      static_cast<int>(std::floor(span_s * options.fps + 1e-9)) + 1;
+  int n = options.NumFrames() > 0 ? options.NumFrames() : available;
+  if (n > available) {
+    Warn(path + ": the recording has " + std::to_string(available) +
+         " frames at " + std::to_string(options.fps).substr(0, 5) +
+         " fps with all joints present; clip has " + std::to_string(available));
+    n = available;
+  }
+  Info(path + ": using recorded frames " + std::to_string(best_a) + ".." +
+       std::to_string(best_a + best_len - 1) + " of " +
+       std::to_string(data.num_frames()));
+
+  const LabAxes lab = FindLabAxes(legs, span);
+  const Eigen::Vector3d &up = lab.up, &forward = lab.forward,
+                        &right = lab.right;
 
   // --- scale ---
   double thigh_sum = 0;
