@@ -30,17 +30,22 @@ std::array<double, 5> ParseDistortion(const std::string& text) {
   return d;
 }
 
-int RunSynth(int argc, char** argv) {
-  SynthOptions o;
+// What synth's flags set beyond SynthOptions' own fields.
+struct SynthFlags {
   std::string out, distortion, markers_file, motion_file;
   double k1 = 0;
   bool keep_size = false, waist_at_hip_centre = false;
-  unsigned long long seed = o.seed;
-  ArgParser p("synth",
-              "Render a synthetic clip of a walker with leg markers, seen by "
-              "one pinhole camera, and write clip.mp4, camera.yml, "
-              "markers.yml, truth.csv (metres, camera frame) and truth2d.csv "
-              "(distorted pixels) into --out.");
+  unsigned long long seed = 0;
+};
+
+// synth's flags: a table, one line per option (camera, walker, gait,
+// recorded motion, clip, image, encoder).
+void AddSynthFlags(ArgParser& p, SynthOptions& o, SynthFlags& f) {
+  std::string &out = f.out, &distortion = f.distortion,
+              &markers_file = f.markers_file, &motion_file = f.motion_file;
+  double& k1 = f.k1;
+  bool &keep_size = f.keep_size, &waist_at_hip_centre = f.waist_at_hip_centre;
+  unsigned long long& seed = f.seed;
   p.AddOption("out", "DIR", &out, "output folder (required)");
   p.AddOption("width", "PIXELS", &o.width, "image width, pixels (even)");
   p.AddOption("height", "PIXELS", &o.height, "image height, pixels (even)");
@@ -142,21 +147,34 @@ int RunSynth(int argc, char** argv) {
       "marker-coloured distractors: poster,shirt,floor,sticker | all | none");
   p.AddOption("crf", "CRF", &o.crf, "H.264 CRF of clip.mp4 (0 = lossless)");
   p.AddOption("preset", "NAME", &o.preset, "x264 preset");
+}
+
+int RunSynth(int argc, char** argv) {
+  SynthOptions o;
+  SynthFlags f;
+  f.seed = o.seed;
+  ArgParser p("synth",
+              "Render a synthetic clip of a walker with leg markers, seen by "
+              "one pinhole camera, and write clip.mp4, camera.yml, "
+              "markers.yml, truth.csv (metres, camera frame) and truth2d.csv "
+              "(distorted pixels) into --out.");
+  AddSynthFlags(p, o, f);
   if (!p.Parse(argc, argv)) return kExitOk;
+  const std::string& out = f.out;
   if (out.empty())
     throw InputError("--out DIR is required (see coplanar synth --help)");
-  if (p.Given("distortion")) o.distortion = ParseDistortion(distortion);
-  if (p.Given("k1")) o.distortion[0] = k1;
-  if (!markers_file.empty()) o.markers = MarkerSet::Load(markers_file);
-  if (!motion_file.empty()) {
+  if (p.Given("distortion")) o.distortion = ParseDistortion(f.distortion);
+  if (p.Given("k1")) o.distortion[0] = f.k1;
+  if (!f.markers_file.empty()) o.markers = MarkerSet::Load(f.markers_file);
+  if (!f.motion_file.empty()) {
     o.motion = MotionSource::kMocap;
-    o.mocap.path = motion_file;
+    o.mocap.path = f.motion_file;
     if (!p.Given("frames") && !p.Given("duration"))
       o.frames = 0;  // all of the recording
   }
-  o.mocap.scale_to_thigh = !keep_size;
-  o.mocap.waist_at_trochanter = !waist_at_hip_centre;
-  o.seed = seed;
+  o.mocap.scale_to_thigh = !f.keep_size;
+  o.mocap.waist_at_trochanter = !f.waist_at_hip_centre;
+  o.seed = f.seed;
   const SynthClipSummary s = WriteSynthClip(o, out);
   char line[256];
   std::snprintf(line, sizeof(line),

@@ -225,6 +225,66 @@ int FindMarkerLabel(const std::vector<std::string>& labels,
   return -1;
 }
 
+// The 3D points of n_frames frames from byte `base`, frame_bytes apart
+// (integer words times abs_scale, or floats); gaps stay NaN.
+void ReadPoints(const C3dBytes& c3d, size_t base, size_t frame_bytes,
+                long n_frames, int points, double abs_scale, C3dFile* out) {
+  C3dFile& file = *out;
+  const size_t value_size = file.is_float ? 4 : 2;
+  const Eigen::Vector3d missing = Eigen::Vector3d::Constant(NAN);
+  file.points.assign(n_frames, std::vector<Eigen::Vector3d>(points, missing));
+  for (long f = 0; f < n_frames; ++f) {
+    const size_t fo = base + f * frame_bytes;
+    for (int m = 0; m < points; ++m) {
+      const size_t po = fo + static_cast<size_t>(m) * 4 * value_size;
+      double x, y, z;
+      bool present;
+      if (file.is_float) {
+        x = c3d.F32(po), y = c3d.F32(po + 4), z = c3d.F32(po + 8);
+        // The residual word as a float: negative (-1) marks a gap; what
+        // truncates to 0 or more is a point (as BTK casts it to int16).
+        present = c3d.F32(po + 12) > -1.0f;
+      } else {
+        x = c3d.I16(po) * abs_scale, y = c3d.I16(po + 2) * abs_scale;
+        z = c3d.I16(po + 4) * abs_scale;
+        present = c3d.I16(po + 6) >= 0;
+      }
+      // Older writers mark a gap with X = Y = Z = 0 and residual 0.
+      present = present && !(x == 0 && y == 0 && z == 0) && std::isfinite(x) &&
+                std::isfinite(y) && std::isfinite(z);
+      if (present) file.points[f][m] = Eigen::Vector3d(x, y, z);
+    }
+  }
+}
+
+// Events: EVENT:TIMES is [2, n] (minutes, seconds).
+void ReadEvents(const Parameters& params, const std::string& path,
+                C3dFile* out) {
+  C3dFile& file = *out;
+  const double used_events = params.Number("EVENT:USED", 0, true);
+  if (std::isfinite(used_events) && used_events > 0) {
+    const std::vector<double> times = params.Numbers("EVENT:TIMES");
+    const std::vector<std::string> labels = params.Strings("EVENT:LABELS");
+    const std::vector<std::string> contexts = params.Strings("EVENT:CONTEXTS");
+    const std::vector<std::string> descriptions =
+        params.Strings("EVENT:DESCRIPTIONS");
+    const size_t n =
+        std::min(static_cast<size_t>(used_events), times.size() / 2);
+    if (n < used_events) {
+      Warn(path + ": EVENT:USED says " + std::to_string(int(used_events)) +
+           " events but EVENT:TIMES holds " + std::to_string(n));
+    }
+    for (size_t i = 0; i < n; ++i) {
+      C3dEvent e;
+      e.time_s = times[2 * i] * 60.0 + times[2 * i + 1];
+      if (i < labels.size()) e.label = labels[i];
+      if (i < contexts.size()) e.context = contexts[i];
+      if (i < descriptions.size()) e.description = descriptions[i];
+      file.events.push_back(e);
+    }
+  }
+}
+
 C3dFile ReadC3dFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError(path, "cannot open C3D file");
@@ -319,54 +379,8 @@ C3dFile ReadC3dFile(const std::string& path) {
          "; reading those");
     n_frames = static_cast<long>(available);
   }
-  const Eigen::Vector3d missing = Eigen::Vector3d::Constant(NAN);
-  file.points.assign(n_frames, std::vector<Eigen::Vector3d>(points, missing));
-  for (long f = 0; f < n_frames; ++f) {
-    const size_t fo = base + f * frame_bytes;
-    for (int m = 0; m < points; ++m) {
-      const size_t po = fo + static_cast<size_t>(m) * 4 * value_size;
-      double x, y, z;
-      bool present;
-      if (file.is_float) {
-        x = c3d.F32(po), y = c3d.F32(po + 4), z = c3d.F32(po + 8);
-        // The residual word as a float: negative (-1) marks a gap; what
-        // truncates to 0 or more is a point (as BTK casts it to int16).
-        present = c3d.F32(po + 12) > -1.0f;
-      } else {
-        x = c3d.I16(po) * abs_scale, y = c3d.I16(po + 2) * abs_scale;
-        z = c3d.I16(po + 4) * abs_scale;
-        present = c3d.I16(po + 6) >= 0;
-      }
-      // Older writers mark a gap with X = Y = Z = 0 and residual 0.
-      present = present && !(x == 0 && y == 0 && z == 0) && std::isfinite(x) &&
-                std::isfinite(y) && std::isfinite(z);
-      if (present) file.points[f][m] = Eigen::Vector3d(x, y, z);
-    }
-  }
-
-  // Events: EVENT:TIMES is [2, n] (minutes, seconds).
-  const double used_events = params.Number("EVENT:USED", 0, true);
-  if (std::isfinite(used_events) && used_events > 0) {
-    const std::vector<double> times = params.Numbers("EVENT:TIMES");
-    const std::vector<std::string> labels = params.Strings("EVENT:LABELS");
-    const std::vector<std::string> contexts = params.Strings("EVENT:CONTEXTS");
-    const std::vector<std::string> descriptions =
-        params.Strings("EVENT:DESCRIPTIONS");
-    const size_t n =
-        std::min(static_cast<size_t>(used_events), times.size() / 2);
-    if (n < used_events) {
-      Warn(path + ": EVENT:USED says " + std::to_string(int(used_events)) +
-           " events but EVENT:TIMES holds " + std::to_string(n));
-    }
-    for (size_t i = 0; i < n; ++i) {
-      C3dEvent e;
-      e.time_s = times[2 * i] * 60.0 + times[2 * i + 1];
-      if (i < labels.size()) e.label = labels[i];
-      if (i < contexts.size()) e.context = contexts[i];
-      if (i < descriptions.size()) e.description = descriptions[i];
-      file.events.push_back(e);
-    }
-  }
+  ReadPoints(c3d, base, frame_bytes, n_frames, points, abs_scale, &file);
+  ReadEvents(params, path, &file);
   return file;
 }
 

@@ -163,6 +163,77 @@ class ParameterWriter {
   size_t last_offset_ = std::string::npos;
 };
 
+// The EVENT group: each event's label, context, time (minutes, seconds)
+// and Vicon's icon.
+void WriteEventGroup(const C3dFile& c3d, const std::string& path,
+                     ParameterWriter* writer) {
+  ParameterWriter& p = *writer;
+  p.Group(4, "EVENT", "Events");
+  const int n = static_cast<int>(c3d.events.size());
+  p.Int("USED", n, "Number of events");
+  if (n > 0) {
+    std::vector<std::string> labels, contexts, descriptions, subjects;
+    std::vector<float> times;
+    std::vector<int> icons, flags;
+    for (const C3dEvent& e : c3d.events) {
+      labels.push_back(e.label);
+      contexts.push_back(e.context);
+      descriptions.push_back(e.description);
+      subjects.push_back("");
+      const double minutes = std::floor(e.time_s / 60.0);
+      times.push_back(static_cast<float>(minutes));
+      times.push_back(static_cast<float>(e.time_s - 60.0 * minutes));
+      // Vicon's icons: 1 foot strike, 2 foot off, 0 general.
+      icons.push_back(e.label == "Foot Strike" ? 1
+                      : e.label == "Foot Off"  ? 2
+                                               : 0);
+      flags.push_back(0);
+    }
+    if (n > 255) ThrowInputError(path, "more than 255 C3D events");
+    p.Texts("CONTEXTS", contexts, "Context of each event");
+    p.Texts("LABELS", labels, "Label of each event");
+    p.Texts("DESCRIPTIONS", descriptions, "Description of each event");
+    p.Texts("SUBJECTS", subjects, "Subject of each event");
+    p.Floats("TIMES", times, {2, n}, "Minutes, seconds of each event");
+    p.Ints("ICON_IDS", icons);
+    p.Ints("GENERIC_FLAGS", flags);
+  }
+}
+
+// The parameter section; data_start is patched in once its size is known.
+std::string ParameterSection(const C3dFile& c3d, const std::string& path,
+                             int data_start, int first, long last) {
+  const int points = static_cast<int>(c3d.labels.size());
+  const long frames = c3d.num_frames();
+  ParameterWriter p(path);
+  p.Group(1, "POINT", "3-D point parameters");
+  p.Int("USED", points, "Number of points per frame");
+  if (frames <= 32767) {
+    p.Int("FRAMES", static_cast<int>(frames), "Number of frames");
+  } else {
+    p.Float("FRAMES", static_cast<float>(frames), "Number of frames");
+  }
+  p.Int("DATA_START", data_start, "First block of 3-D data");
+  p.Float("SCALE", kFloatScale, "Negative: floating-point data");
+  p.Float("RATE", static_cast<float>(c3d.rate_hz), "Frames per second");
+  p.Text("UNITS", c3d.units, "Unit of the coordinates");
+  p.Texts("LABELS", c3d.labels, "Point labels");
+  p.Texts("DESCRIPTIONS", std::vector<std::string>(points, ""),
+          "Point descriptions");
+  p.Group(2, "ANALOG", "Analog channels");
+  p.Int("USED", 0, "Number of analog channels");
+  p.Float("RATE", static_cast<float>(c3d.rate_hz), "Samples per second");
+  p.Group(3, "TRIAL", "Trial");
+  // First and last frame as two 16-bit words each (low, high).
+  p.Ints("ACTUAL_START_FIELD", {first & 0xFFFF, first >> 16});
+  p.Ints("ACTUAL_END_FIELD",
+         {static_cast<int>(last & 0xFFFF), static_cast<int>(last >> 16)});
+  WriteEventGroup(c3d, path, &p);
+  p.Group(5, "MANUFACTURER", "Who wrote the file");
+  p.Text("COMPANY", "coplanar");
+  return p.Section();
+}
+
 }  // namespace
 
 void WriteC3dFile(const std::string& path, const C3dFile& c3d) {
@@ -186,69 +257,10 @@ void WriteC3dFile(const std::string& path, const C3dFile& c3d) {
   const int header_last = static_cast<int>(std::min<long>(last, 65535));
   if (first > 65535) ThrowInputError(path, "C3D first frame above 65535");
 
-  // Parameters (the data start is patched in once their size is known).
-  auto write_parameters = [&](int data_start) {
-    ParameterWriter p(path);
-    p.Group(1, "POINT", "3-D point parameters");
-    p.Int("USED", points, "Number of points per frame");
-    if (frames <= 32767) {
-      p.Int("FRAMES", static_cast<int>(frames), "Number of frames");
-    } else {
-      p.Float("FRAMES", static_cast<float>(frames), "Number of frames");
-    }
-    p.Int("DATA_START", data_start, "First block of 3-D data");
-    p.Float("SCALE", kFloatScale, "Negative: floating-point data");
-    p.Float("RATE", static_cast<float>(c3d.rate_hz), "Frames per second");
-    p.Text("UNITS", c3d.units, "Unit of the coordinates");
-    p.Texts("LABELS", c3d.labels, "Point labels");
-    p.Texts("DESCRIPTIONS", std::vector<std::string>(points, ""),
-            "Point descriptions");
-    p.Group(2, "ANALOG", "Analog channels");
-    p.Int("USED", 0, "Number of analog channels");
-    p.Float("RATE", static_cast<float>(c3d.rate_hz), "Samples per second");
-    p.Group(3, "TRIAL", "Trial");
-    // First and last frame as two 16-bit words each (low, high).
-    p.Ints("ACTUAL_START_FIELD", {first & 0xFFFF, first >> 16});
-    p.Ints("ACTUAL_END_FIELD",
-           {static_cast<int>(last & 0xFFFF), static_cast<int>(last >> 16)});
-    p.Group(4, "EVENT", "Events");
-    const int n = static_cast<int>(c3d.events.size());
-    p.Int("USED", n, "Number of events");
-    if (n > 0) {
-      std::vector<std::string> labels, contexts, descriptions, subjects;
-      std::vector<float> times;
-      std::vector<int> icons, flags;
-      for (const C3dEvent& e : c3d.events) {
-        labels.push_back(e.label);
-        contexts.push_back(e.context);
-        descriptions.push_back(e.description);
-        subjects.push_back("");
-        const double minutes = std::floor(e.time_s / 60.0);
-        times.push_back(static_cast<float>(minutes));
-        times.push_back(static_cast<float>(e.time_s - 60.0 * minutes));
-        // Vicon's icons: 1 foot strike, 2 foot off, 0 general.
-        icons.push_back(e.label == "Foot Strike" ? 1
-                        : e.label == "Foot Off"  ? 2
-                                                 : 0);
-        flags.push_back(0);
-      }
-      if (n > 255) ThrowInputError(path, "more than 255 C3D events");
-      p.Texts("CONTEXTS", contexts, "Context of each event");
-      p.Texts("LABELS", labels, "Label of each event");
-      p.Texts("DESCRIPTIONS", descriptions, "Description of each event");
-      p.Texts("SUBJECTS", subjects, "Subject of each event");
-      p.Floats("TIMES", times, {2, n}, "Minutes, seconds of each event");
-      p.Ints("ICON_IDS", icons);
-      p.Ints("GENERIC_FLAGS", flags);
-    }
-    p.Group(5, "MANUFACTURER", "Who wrote the file");
-    p.Text("COMPANY", "coplanar");
-    return p.Section();
-  };
-  std::string parameters = write_parameters(0);
+  std::string parameters = ParameterSection(c3d, path, 0, first, last);
   const int data_start = static_cast<int>(2 + parameters.size() / kBlock);
   if (data_start > 65535) ThrowInputError(path, "C3D parameters too large");
-  parameters = write_parameters(data_start);
+  parameters = ParameterSection(c3d, path, data_start, first, last);
 
   std::string header(kBlock, '\0');
   header[0] = 2;  // parameters from block 2
