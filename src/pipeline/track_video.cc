@@ -130,6 +130,53 @@ std::string TrackReport::ToString() const {
   return s.str();
 }
 
+// Which legs were found (acquired, with detected rows); none is an input
+// error that says what was seen, a missing one a warning.
+void ReportLegsFound(const std::string& video_path, const MarkerSet& markers,
+                     const MarkerTracker& tracker, int frames,
+                     TrackReport* out) {
+  TrackReport& report = *out;
+  // A leg counts as found when it was acquired and has detected rows.
+  std::vector<const LegMarkers*> missing;
+  for (size_t l = 0; l < markers.legs.size(); ++l) {
+    const LegMarkers& leg = markers.legs[l];
+    int detected = 0;
+    for (const MarkerReport& m : report.markers) {
+      if (m.leg == leg.name) detected += m.detected;
+    }
+    if (tracker.LegFound(static_cast<int>(l)) && detected > 0) {
+      report.legs_found.push_back(leg.name);
+    } else {
+      report.legs_missing.push_back(leg.name);
+      missing.push_back(&leg);
+    }
+  }
+  if (report.legs_found.empty()) {
+    std::ostringstream s;
+    s << "no markers found of ";
+    for (size_t i = 0; i < missing.size(); ++i) {
+      s << (i == 0                    ? ""
+            : i + 1 == missing.size() ? " nor "
+                                      : ", ")
+        << DescribeLegColour(*missing[i]);
+    }
+    s << " in " << frames << " frames";
+    long blobs = 0;
+    for (long b : report.tracker.blobs_per_leg) blobs += b;
+    if (blobs > 0) {
+      s << " (" << blobs
+        << " blob detections of these colours, but none formed a moving, "
+           "rigid chain of a leg's markers)";
+    }
+    s << "; check the marker colours (--markers FILE)";
+    ThrowInputError(video_path, s.str());
+  }
+  for (const LegMarkers* leg : missing) {
+    Warn(video_path + ": no markers found of " + DescribeLegColour(*leg) +
+         "; its rows are all 'lost'");
+  }
+}
+
 TrackVideoResult TrackVideo(const std::string& video_path,
                             const TrackVideoOptions& options,
                             const TrackFrameCallback& on_frame) {
@@ -221,45 +268,8 @@ TrackVideoResult TrackVideo(const std::string& video_path,
   report.seconds_detect = result.seconds_detect;
   report.seconds_track = result.seconds_track;
 
-  // A leg counts as found when it was acquired and has detected rows.
-  std::vector<const LegMarkers*> missing;
-  for (size_t l = 0; l < options.markers.legs.size(); ++l) {
-    const LegMarkers& leg = options.markers.legs[l];
-    int detected = 0;
-    for (const MarkerReport& m : report.markers) {
-      if (m.leg == leg.name) detected += m.detected;
-    }
-    if (tracker.LegFound(static_cast<int>(l)) && detected > 0) {
-      report.legs_found.push_back(leg.name);
-    } else {
-      report.legs_missing.push_back(leg.name);
-      missing.push_back(&leg);
-    }
-  }
-  if (report.legs_found.empty()) {
-    std::ostringstream s;
-    s << "no markers found of ";
-    for (size_t i = 0; i < missing.size(); ++i) {
-      s << (i == 0                    ? ""
-            : i + 1 == missing.size() ? " nor "
-                                      : ", ")
-        << DescribeLegColour(*missing[i]);
-    }
-    s << " in " << tracks.num_frames() << " frames";
-    long blobs = 0;
-    for (long b : report.tracker.blobs_per_leg) blobs += b;
-    if (blobs > 0) {
-      s << " (" << blobs
-        << " blob detections of these colours, but none formed a moving, "
-           "rigid chain of a leg's markers)";
-    }
-    s << "; check the marker colours (--markers FILE)";
-    ThrowInputError(video_path, s.str());
-  }
-  for (const LegMarkers* leg : missing) {
-    Warn(video_path + ": no markers found of " + DescribeLegColour(*leg) +
-         "; its rows are all 'lost'");
-  }
+  ReportLegsFound(video_path, options.markers, tracker, tracks.num_frames(),
+                  &report);
   return result;
 }
 

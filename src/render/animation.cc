@@ -91,6 +91,100 @@ std::string ScaleLabel(double length, const std::string& unit) {
   return buf;
 }
 
+// The floor's height along `up`: the world floor's, or else a low
+// quantile of the lowest joints' heights (the ankles in stance).
+double FloorHeight(const Trajectories3D& trajectories, const MarkerSet& markers,
+                   const WorldFloor& floor, const Eigen::Vector3d& up,
+                   double floor_quantile) {
+  if (floor.valid()) return up.dot(floor.origin);
+  std::vector<double> ankle_heights;
+  for (const JointTrajectory& j : trajectories.joints) {
+    const LegMarkers* lm = markers.FindLeg(j.leg);
+    const bool lowest = lm ? !lm->joints.empty() && lm->joints.back() == j.joint
+                           : j.joint == "ankle";
+    if (!lowest) continue;
+    for (const Eigen::Vector3d& p : j.camera) {
+      if (p.allFinite()) ankle_heights.push_back(up.dot(p));
+    }
+  }
+  if (ankle_heights.empty()) return 0.0;
+  const size_t k = static_cast<size_t>(
+      std::floor((1.0 - floor_quantile) * (ankle_heights.size() - 1)));
+  std::nth_element(ankle_heights.begin(), ankle_heights.begin() + k,
+                   ankle_heights.end());
+  return ankle_heights[k];
+}
+
+// Level (x right, y down, z forward, from the camera's forward made
+// horizontal), then turned about the vertical by the azimuth and tilted
+// about the view's x axis by the elevation (y down: looking down = +).
+Eigen::Matrix3d ViewFromCamera(const Eigen::Vector3d& up, double azimuth_deg,
+                               double elevation_deg) {
+  Eigen::Vector3d forward = Eigen::Vector3d::UnitZ();
+  forward = (forward - forward.dot(up) * up).normalized();
+  const Eigen::Vector3d right = forward.cross(up);
+  Eigen::Matrix3d level_from_camera;
+  level_from_camera.row(0) = right.transpose();
+  level_from_camera.row(1) = -up.transpose();  // down
+  level_from_camera.row(2) = forward.transpose();
+  const double az = azimuth_deg * M_PI / 180.0;
+  const double el = elevation_deg * M_PI / 180.0;
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(az, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d pitch =
+      Eigen::AngleAxisd(-el, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  return pitch * yaw.transpose() * level_from_camera;
+}
+
+// The view follows the walker: each frame's centroid (held over frames
+// without any), smoothed over follow_s so that it does not bob with the
+// stride. All NaN when no frame has a point.
+std::vector<Eigen::Vector3d> FollowCentres(const Trajectories3D& trajectories,
+                                           double follow_s) {
+  const int N = trajectories.num_frames();
+  std::vector<Eigen::Vector3d> centres(N, Eigen::Vector3d::Constant(NAN));
+  for (int i = 0; i < N; ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const JointTrajectory& j : trajectories.joints) {
+      if (j.camera[i].allFinite()) {
+        sum += j.camera[i];
+        ++n;
+      }
+    }
+    if (n > 0) centres[i] = sum / n;
+  }
+  Eigen::Vector3d last = Eigen::Vector3d::Constant(NAN);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k < N; ++k) {
+      const int i = pass == 0 ? k : N - 1 - k;
+      if (centres[i].allFinite()) {
+        last = centres[i];
+      } else {
+        centres[i] = last;
+      }
+    }
+  }
+  if (N == 0 || !centres.front().allFinite()) return centres;
+  double dt = 1.0 / 30;
+  if (N > 1 && trajectories.time_s.back() > trajectories.time_s.front()) {
+    dt = (trajectories.time_s.back() - trajectories.time_s.front()) / (N - 1);
+  }
+  const int half =
+      std::max(0, static_cast<int>(std::lround(0.5 * follow_s / dt)));
+  std::vector<Eigen::Vector3d> smooth(N);
+  for (int i = 0; i < N; ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (int k = std::max(0, i - half); k <= std::min(N - 1, i + half); ++k) {
+      sum += centres[k];
+      ++n;
+    }
+    smooth[i] = sum / n;
+  }
+  return smooth;
+}
+
 }  // namespace
 
 AnimationRenderer::AnimationRenderer(const Trajectories3D& trajectories,
@@ -104,93 +198,15 @@ AnimationRenderer::AnimationRenderer(const Trajectories3D& trajectories,
   const int N = trajectories_.num_frames();
 
   // The level frame: up from the world floor or the camera's vertical.
-  std::vector<double> ankle_heights;
-  if (floor.valid()) {
-    up_ = floor.up.normalized();
-  }
-  for (const JointTrajectory& j : trajectories_.joints) {
-    const LegMarkers* lm = markers_.FindLeg(j.leg);
-    const bool lowest = lm ? !lm->joints.empty() && lm->joints.back() == j.joint
-                           : j.joint == "ankle";
-    if (!lowest) continue;
-    for (const Eigen::Vector3d& p : j.camera) {
-      if (p.allFinite()) ankle_heights.push_back(up_.dot(p));
-    }
-  }
-  double floor_h = 0;
-  if (floor.valid()) {
-    floor_h = up_.dot(floor.origin);
-  } else if (!ankle_heights.empty()) {
-    const size_t k = static_cast<size_t>(std::floor(
-        (1.0 - options_.floor_quantile) * (ankle_heights.size() - 1)));
-    std::nth_element(ankle_heights.begin(), ankle_heights.begin() + k,
-                     ankle_heights.end());
-    floor_h = ankle_heights[k];
-  }
+  if (floor.valid()) up_ = floor.up.normalized();
+  const double floor_h =
+      FloorHeight(trajectories_, markers_, floor, up_, options_.floor_quantile);
   floor_point_ = up_ * floor_h;
-  Eigen::Vector3d forward = Eigen::Vector3d::UnitZ();
-  forward = (forward - forward.dot(up_) * up_).normalized();
-  const Eigen::Vector3d right = forward.cross(up_);
-  Eigen::Matrix3d level_from_camera;
-  level_from_camera.row(0) = right.transpose();
-  level_from_camera.row(1) = -up_.transpose();  // down
-  level_from_camera.row(2) = forward.transpose();
-
-  // View: turn about the vertical by the azimuth, then tilt about the
-  // view's x axis by the elevation (y down: looking down = +).
-  const double az = options_.azimuth_deg * M_PI / 180.0;
-  const double el = options_.elevation_deg * M_PI / 180.0;
-  const Eigen::Matrix3d yaw =
-      Eigen::AngleAxisd(az, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::Matrix3d pitch =
-      Eigen::AngleAxisd(-el, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  view_from_camera_ = pitch * yaw.transpose() * level_from_camera;
-
-  // The view follows the walker: each frame's centroid (held over frames
-  // without any), smoothed over follow_s so that it does not bob with the
-  // stride.
-  centres_.assign(N, Eigen::Vector3d::Constant(NAN));
-  for (int i = 0; i < N; ++i) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (const JointTrajectory& j : trajectories_.joints) {
-      if (j.camera[i].allFinite()) {
-        sum += j.camera[i];
-        ++n;
-      }
-    }
-    if (n > 0) centres_[i] = sum / n;
-  }
-  Eigen::Vector3d last = Eigen::Vector3d::Constant(NAN);
-  for (int pass = 0; pass < 2; ++pass) {
-    for (int k = 0; k < N; ++k) {
-      const int i = pass == 0 ? k : N - 1 - k;
-      if (centres_[i].allFinite()) {
-        last = centres_[i];
-      } else {
-        centres_[i] = last;
-      }
-    }
-  }
+  view_from_camera_ =
+      ViewFromCamera(up_, options_.azimuth_deg, options_.elevation_deg);
+  centres_ = FollowCentres(trajectories_, options_.follow_s);
   empty_ = N == 0 || !centres_.front().allFinite();
   if (empty_) return;
-  double dt = 1.0 / 30;
-  if (N > 1 && trajectories_.time_s.back() > trajectories_.time_s.front()) {
-    dt = (trajectories_.time_s.back() - trajectories_.time_s.front()) / (N - 1);
-  }
-  const int half =
-      std::max(0, static_cast<int>(std::lround(0.5 * options_.follow_s / dt)));
-  std::vector<Eigen::Vector3d> smooth(N);
-  for (int i = 0; i < N; ++i) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (int k = std::max(0, i - half); k <= std::min(N - 1, i + half); ++k) {
-      sum += centres_[k];
-      ++n;
-    }
-    smooth[i] = sum / n;
-  }
-  centres_ = smooth;
 
   // One scale for the clip: the largest frame (its points and the floor
   // under them) fills the usable picture; the view's centre is shifted so
