@@ -127,9 +127,6 @@ int RunRun(int argc, char** argv) {
   const bool quiet = parser.quiet();
   o.progress = !quiet;
   // Run() takes these from RunOptions (summary.json records them).
-  o.model = ToString(o.solve.model);
-  o.seed = o.solve.seed;
-  o.allow_truncated = o.track.allow_truncated;
   o.command_line = "coplanar";
   for (int i = 0; i < argc; ++i) o.command_line += std::string(" ") + argv[i];
   const RunResult r = Run(o);

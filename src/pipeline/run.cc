@@ -188,9 +188,10 @@ void RunOptions::Check() const {
     throw InputError("--subject-height: must be in (0.3, 3) metres, got " +
                      Num(subject_height_m));
   }
-  if (model != "two-link" && model != "single-link") {
-    throw InputError("--model: '" + model +
-                     "' is not a model (two-link|single-link)");
+  if (solve.model == LegModel::kPerFramePlane) {
+    throw InputError(
+        "--model: 'per-frame-plane' is for coplanar solve (run takes "
+        "two-link|single-link)");
   }
   overlay.Check();
   if (write_animation) animation.Check();
@@ -272,8 +273,6 @@ void ResolveInputs(const RunOptions& options, RunResult* result,
   }
 
   *solve_options = options.solve;
-  solve_options->model = LegModelFromString(options.model);
-  solve_options->seed = options.seed;
   double& height = *height_m;
   height = options.subject_height_m;
   if (options.thigh_length_m > 0) {
@@ -305,7 +304,6 @@ TrackReport TrackPass(const RunOptions& options,
                       const SolveOptions& solve_options, RunResult* result) {
   RunSummary& summary = result->summary;
   TrackVideoOptions track_options = options.track;
-  track_options.allow_truncated = options.allow_truncated;
   track_options.markers = result->markers;
   track_options.progress = options.progress && !IsQuiet();
   track_options.Check();
@@ -478,7 +476,7 @@ void RenderPass(const RunOptions& options, const ExportResult& exported,
   if (!IsQuiet()) Info("pass 2: overlay.mp4");
   auto t_render = Clock::now();
   VideoReaderOptions reader_options;
-  reader_options.allow_truncated = options.allow_truncated;
+  reader_options.allow_truncated = options.track.allow_truncated;
   VideoReader reader(options.video_path, reader_options);
   const double fps = reader.fps() > 0 ? reader.fps()
                      : tracks.fps > 0 ? tracks.fps
@@ -585,8 +583,8 @@ RunResult Run(const RunOptions& options) {
   summary.version = COPLANAR_VERSION;
   summary.command = options.command_line;
   summary.input_path = options.video_path;
-  summary.model = options.model;
-  summary.seed = options.seed;
+  summary.model = ToString(options.solve.model);
+  summary.seed = options.solve.seed;
   SolveOptions solve_options;
   double height_m = 0;  // the subject's, from the flags or the default
   ResolveInputs(options, &result, &solve_options, &height_m);

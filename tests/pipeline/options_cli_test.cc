@@ -183,27 +183,19 @@ TEST(OptionsCli, EveryOptionFieldHasAFlag) {
   };
   // Fields that are not flags, and why.
   const std::set<std::string> not_flags = {
-      "TrackVideoOptions.detect",
-      "TrackVideoOptions.track",
+      "TrackVideoOptions.detect",   "TrackVideoOptions.track",
       "TrackVideoOptions.label",     // structs: their fields are flags
       "TrackVideoOptions.markers",   // --markers FILE
       "TrackVideoOptions.progress",  // -q
-      "SolveOptions.window",
-      "SolveOptions.genetic",
+      "SolveOptions.window",        "SolveOptions.genetic",
       "SolveOptions.refine",
       "SolveOptions.clip",           // structs
       "GeneticOptions.gene_ranges",  // per gene: library callers only
       "RunOptions.video_path",       // the positional VIDEO
       "RunOptions.progress",         // -q
-      "RunOptions.model",
-      "RunOptions.seed",             // --model, --seed (solver's)
-      "RunOptions.allow_truncated",  // --allow-truncated (pass 1's)
-      "RunOptions.track",
-      "RunOptions.solve",
-      "RunOptions.anchor",
-      "RunOptions.overlay",
-      "RunOptions.animation",
-      "RunOptions.video",
+      "RunOptions.track",           "RunOptions.solve",
+      "RunOptions.anchor",          "RunOptions.overlay",
+      "RunOptions.animation",       "RunOptions.video",
       "RunOptions.exports",
       "RunOptions.report",        // structs (see docs/cli.md)
       "RunOptions.command_line",  // recorded, not set

@@ -327,9 +327,9 @@ TEST(RunOptions, CheckNamesTheBadFlag) {
   o.focal_px = 1000;
   EXPECT_THROW(o.Check(), InputError);  // two cameras
   o.focal_px = 0;
-  o.model = "three-link";
+  o.solve.model = LegModel::kPerFramePlane;
   EXPECT_THROW(o.Check(), InputError);
-  o.model = "single-link";
+  o.solve.model = LegModel::kSingleLink;
   o.thigh_length_m = -0.4;
   try {
     o.Check();

@@ -83,19 +83,16 @@ struct RunOptions {
   // Scale of the output, always metres: the thigh (waist-knee) length when
   // > 0, else 0.245 x the subject's height (Winter) when > 0, else that of
   // a 1.70 m subject with a warning. summary.json states which.
-  double thigh_length_m = 0.0;     // metres
-  double subject_height_m = 0.0;   // metres
-  std::string model = "two-link";  // two-link | single-link
-  unsigned long long seed = 1;     // seeds the solver's genetic search
-  bool progress = true;            // progress lines on stderr (not --quiet)
-  bool write_overlay = true;       // pass 2: overlay.mp4
-  bool write_animation = true;     // pass 2: animation.mp4 (new viewpoint)
-  // A video that ends more than a few frames before its container's count
-  // is an error unless this is set (then a warning; summary.json counts).
-  bool allow_truncated = false;
-  bool write_report = true;  // report.html (from the files written)
+  double thigh_length_m = 0.0;    // metres
+  double subject_height_m = 0.0;  // metres
+  bool progress = true;           // progress lines on stderr (not --quiet)
+  bool write_overlay = true;      // pass 2: overlay.mp4
+  bool write_animation = true;    // pass 2: animation.mp4 (new viewpoint)
+  bool write_report = true;       // report.html (from the files written)
 
-  // Stage options (fields the flags above set are overwritten by Run()).
+  // Stage options. Run() sets what the inputs decide: track.markers (the
+  // marker set), solve.links (from it), solve.known_thigh_length_m (from
+  // the scale above), track.progress (from progress and -q).
   TrackVideoOptions track;
   SolveOptions solve;
   OverlayOptions overlay;
