@@ -51,7 +51,7 @@ int RunAnimate(int argc, char** argv) {
   p.Alias("width", "view-width");
   p.Alias("height", "view-height");
   p.Alias("trail", "view-trail");
-  p.AddOption("crf", "CRF", &video.crf, "x264 quality (0 = lossless .. 51)");
+  AddVideoWriterFlags(&p, &video);
   if (!p.Parse(argc, argv)) return kExitOk;
   options.Check();
   video.Check();

@@ -95,7 +95,11 @@ void AddExportFlags(ArgParser* parser, RunOptions* o) {
             units == "mm" ? TrcUnits::kMillimetres : TrcUnits::kMetres;
       });
   AddFilterFlags(parser, &e->filter);
+  AddWorldFrameFlags(parser, &e->world);
+  AddGaitFlags(parser, &e->gait);
+  AddOverlayFlags(parser, &o->overlay);
   AddAnimationFlags(parser, &o->animation);
+  AddVideoWriterFlags(parser, &o->video);
   AddReportFlags(parser, &o->report);
 }
 

@@ -1,8 +1,12 @@
 // Flags of the outputs' options (animation, report, the exports' filter):
 // stage_flags.h. `run`, `animate` and `report` share them.
 #include "coplanar/analysis/filter.h"
+#include "coplanar/analysis/gait.h"
+#include "coplanar/analysis/world_frame.h"
 #include "coplanar/render/animation.h"
+#include "coplanar/render/overlay.h"
 #include "coplanar/report/report.h"
+#include "coplanar/video/video_writer.h"
 #include "stage_flags.h"
 
 namespace coplanar::cli {
@@ -51,6 +55,69 @@ void AddFilterFlags(ArgParser* parser, ButterworthOptions* o) {
   COPLANAR_FIELD(f, o, order, "N",
                  "order of the zero-lag filter (even: order/2 forward and "
                  "backward)");
+}
+
+void AddOverlayFlags(ArgParser* parser, OverlayOptions* o) {
+  StructFlags f(parser, "OverlayOptions", "overlay-");
+  COPLANAR_FIELD(f, o, marker_radius_px, "PIXELS",
+                 "overlay: drawn marker radius, pixels at 720 rows (sizes "
+                 "scale with the height)");
+  COPLANAR_FIELD(f, o, line_width_px, "PIXELS",
+                 "overlay: link line width, pixels at 720 rows");
+  COPLANAR_FIELD(f, o, text_scale, "SCALE",
+                 "overlay: text size (OpenCV font scale at 720 rows)");
+  COPLANAR_FIELD(f, o, draw_links, "overlay: the thigh and shank lines");
+  COPLANAR_FIELD(f, o, draw_reprojection,
+                 "overlay: the 3D solution projected back into the image");
+  COPLANAR_FIELD(f, o, draw_text,
+                 "overlay: frame, window and knee angle per leg");
+  COPLANAR_FIELD(f, o, draw_legend, "overlay: the legend");
+  COPLANAR_FIELD(f, o, draw_plot, "overlay: the live knee-flexion plot");
+  COPLANAR_FIELD(f, o, plot_width_frac, "FRACTION",
+                 "overlay: plot width, of the image width");
+  COPLANAR_FIELD(f, o, plot_height_frac, "FRACTION",
+                 "overlay: plot height, of the image height");
+}
+
+void AddVideoWriterFlags(ArgParser* parser, VideoWriterOptions* o) {
+  StructFlags f(parser, "VideoWriterOptions", "video-");
+  COPLANAR_FIELD(f, o, crf, "CRF",
+                 "videos written: x264 constant rate factor, 0..51 (0 = "
+                 "lossless)");
+  f.Alias("crf", "crf");
+  COPLANAR_FIELD(f, o, preset, "NAME",
+                 "videos written: x264 preset (ultrafast .. placebo)");
+  COPLANAR_FIELD(f, o, codec, "NAME",
+                 "videos written: encoder (a missing one falls back to "
+                 "another H.264 encoder, then MPEG-4, with a warning)");
+  COPLANAR_FIELD(f, o, threads, "N",
+                 "videos written: encoder threads (0 = automatic; a fixed "
+                 "count gives the same bytes on any machine)");
+  COPLANAR_FIELD(f, o, faststart,
+                 "videos written: index (moov) at the front, for streaming");
+  COPLANAR_FIELD(f, o, rotation_deg, "DEGREES",
+                 "videos written: display rotation a player applies (0, 90, "
+                 "180, 270)");
+}
+
+void AddWorldFrameFlags(ArgParser* parser, WorldFrameOptions* o) {
+  StructFlags f(parser, "WorldFrameOptions", "world-");
+  COPLANAR_FIELD(f, o, stance_fraction, "FRACTION",
+                 "world frame: the slowest fraction of each ankle's frames "
+                 "taken as stance (the floor's points)");
+}
+
+void AddGaitFlags(ArgParser* parser, GaitAnalysisOptions* o) {
+  StructFlags f(parser, "GaitAnalysisOptions", "gait-");
+  COPLANAR_FIELD(f, o, min_event_separation_s, "SECONDS",
+                 "gait events: two of one kind on one leg at least this far "
+                 "apart (half the shortest stride expected)");
+  COPLANAR_FIELD(f, o, min_prominence, "FRACTION",
+                 "gait events: an extremum counts when the signal falls by "
+                 "this fraction of its range on both sides");
+  COPLANAR_FIELD(f, o, cycle_samples, "N",
+                 "gait cycles: samples per cycle in cycles.csv (101 = every "
+                 "1 %)");
 }
 
 }  // namespace coplanar::cli

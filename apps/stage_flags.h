@@ -20,6 +20,10 @@ namespace coplanar {
 struct AnchorOptions;
 struct AnimationOptions;
 struct ButterworthOptions;
+struct GaitAnalysisOptions;
+struct OverlayOptions;
+struct VideoWriterOptions;
+struct WorldFrameOptions;
 struct ReportOptions;
 struct ClipModelOptions;
 struct DetectOptions;
@@ -99,5 +103,11 @@ void AddAnchorFlags(ArgParser* parser, AnchorOptions* o);
 void AddAnimationFlags(ArgParser* parser, AnimationOptions* o);
 void AddReportFlags(ArgParser* parser, ReportOptions* o);
 void AddFilterFlags(ArgParser* parser, ButterworthOptions* o);
+// overlay.mp4's drawing, the videos' encoder, the world frame and the gait
+// events.
+void AddOverlayFlags(ArgParser* parser, OverlayOptions* o);
+void AddVideoWriterFlags(ArgParser* parser, VideoWriterOptions* o);
+void AddWorldFrameFlags(ArgParser* parser, WorldFrameOptions* o);
+void AddGaitFlags(ArgParser* parser, GaitAnalysisOptions* o);
 
 }  // namespace coplanar::cli

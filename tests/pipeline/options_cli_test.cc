@@ -180,25 +180,42 @@ TEST(OptionsCli, EveryOptionFieldHasAFlag) {
       {"coplanar/render/animation.h", "AnimationOptions", "view-"},
       {"coplanar/report/report.h", "ReportOptions", "report-"},
       {"coplanar/analysis/filter.h", "ButterworthOptions", "filter-"},
+      {"coplanar/render/overlay.h", "OverlayOptions", "overlay-"},
+      {"coplanar/video/video_writer.h", "VideoWriterOptions", "video-"},
+      {"coplanar/analysis/world_frame.h", "WorldFrameOptions", "world-"},
+      {"coplanar/analysis/gait.h", "GaitAnalysisOptions", "gait-"},
   };
   // Fields that are not flags, and why.
   const std::set<std::string> not_flags = {
-      "TrackVideoOptions.detect",   "TrackVideoOptions.track",
+      "TrackVideoOptions.detect",
+      "TrackVideoOptions.track",
       "TrackVideoOptions.label",     // structs: their fields are flags
       "TrackVideoOptions.markers",   // --markers FILE
       "TrackVideoOptions.progress",  // -q
-      "SolveOptions.window",        "SolveOptions.genetic",
+      "SolveOptions.window",
+      "SolveOptions.genetic",
       "SolveOptions.refine",
       "SolveOptions.clip",           // structs
       "GeneticOptions.gene_ranges",  // per gene: library callers only
       "RunOptions.video_path",       // the positional VIDEO
       "RunOptions.progress",         // -q
-      "RunOptions.track",           "RunOptions.solve",
-      "RunOptions.anchor",          "RunOptions.overlay",
-      "RunOptions.animation",       "RunOptions.video",
+      "RunOptions.track",
+      "RunOptions.solve",
+      "RunOptions.anchor",
+      "RunOptions.overlay",
+      "RunOptions.animation",
+      "RunOptions.video",
       "RunOptions.exports",
-      "RunOptions.report",        // structs (see docs/cli.md)
-      "RunOptions.command_line",  // recorded, not set
+      "RunOptions.report",                // structs (see docs/cli.md)
+      "RunOptions.command_line",          // recorded, not set
+      "OverlayOptions.reprojection_bgr",  // a colour: library callers
+      "VideoWriterOptions.container",     // from the file name (.mp4)
+      "WorldFrameOptions.waist",          // joint names: from the
+      "WorldFrameOptions.ankle",          // marker set's order
+      "GaitAnalysisOptions.waist",        //
+      "GaitAnalysisOptions.knee",         //
+      "GaitAnalysisOptions.ankle",        //
+      "WorldFrameOptions.ankle_height",   // from --subject-height
   };
   std::set<std::string> flags = HelpFlags("run");
   for (const std::string& f : HelpFlags("solve")) flags.insert(f);
@@ -266,6 +283,34 @@ TEST(OptionsCli, DumpThenOptionsRepeatsARunBitForBit) {
   ASSERT_EQ(third.exit_code, 0) << third.output;
   EXPECT_NE(testing::ReadText(dir / "c.txt").find("\nseed: 8\n"),
             std::string::npos);
+}
+
+// The outputs' options (world frame, gait, overlay, encoder) are flags too,
+// and reach the outputs: 51 cycle samples give 51 rows per leg.
+TEST(OptionsCli, OutputFlagsReachTheOutputs) {
+  testing::TempDir dir("options-outputs");
+  const auto run = testing::RunCoplanar(
+      "run " COPLANAR_SAMPLES_DIR
+      "/walk/clip.mp4 --camera " COPLANAR_SAMPLES_DIR
+      "/walk/camera.yml --markers " COPLANAR_SAMPLES_DIR
+      "/walk/markers.yml -q --no-overlay --no-report --gait-cycle-samples 51 "
+      "--world-stance-fraction 0.25 --video-crf 30 --no-overlay-draw-plot "
+      "-o " +
+      (dir / "out") + " --dump-options " + (dir / "opts.txt"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string dump = testing::ReadText(dir / "opts.txt");
+  for (const char* line :
+       {"\ngait-cycle-samples: 51\n", "\nworld-stance-fraction: 0.25\n",
+        "\nvideo-crf: 30\n", "\noverlay-draw-plot: false\n"}) {
+    EXPECT_NE(dump.find(line), std::string::npos) << line << dump;
+  }
+  const std::string cycles = testing::ReadText(dir / "out/cycles.csv");
+  int right_rows = 0;
+  for (size_t at = cycles.find("\nright,"); at != std::string::npos;
+       at = cycles.find("\nright,", at + 1)) {
+    ++right_rows;
+  }
+  EXPECT_EQ(right_rows, 51) << cycles.substr(0, 200);
 }
 
 TEST(OptionsCli, BadOptionFilesAreExitTwoNamingFileAndKey) {
