@@ -158,6 +158,50 @@ std::vector<std::pair<int, int>> SynthMarkerMap(const SynthOptions& options) {
   return map;
 }
 
+namespace {
+
+// How much of marker primitive `i` the picture shows: the fraction of its
+// disc (sampled at `samples`, unit-disc points) not inside a nearer
+// primitive as drawn (its outline grown by kDrawnGrowthPx) nor outside the
+// image, and whether its centre is seen.
+struct MarkerCover {
+  double visible_fraction = 0.0;
+  bool centre_visible = false;
+};
+
+MarkerCover CoverOf(const std::vector<Prim>& prims, size_t i,
+                    const Eigen::Vector3d& x, int width, int height,
+                    const std::vector<Eigen::Vector2d>& samples) {
+  const Prim& p = prims[i];
+  std::vector<size_t> near;
+  for (size_t k = i + 1; k < prims.size(); ++k) {
+    if (Overlaps(prims[k], p.a, p.ra, kDrawnGrowthPx)) near.push_back(k);
+  }
+  int covered = 0;
+  for (const Eigen::Vector2d& s : samples) {
+    const Eigen::Vector2d q = p.a + p.ra * s;
+    bool hit = q.x() < -0.5 || q.y() < -0.5 || q.x() > width - 0.5 ||
+               q.y() > height - 0.5;
+    for (size_t k : near) {
+      if (hit) break;
+      hit = Overlaps(prims[k], q, 0.0, kDrawnGrowthPx);
+    }
+    covered += hit;
+  }
+  MarkerCover cover;
+  cover.visible_fraction = 1.0 - covered / static_cast<double>(samples.size());
+  bool centre = x.z() > 1e-3 && p.a.x() >= 0 && p.a.y() >= 0 &&
+                p.a.x() <= width - 1 && p.a.y() <= height - 1;
+  for (size_t k : near) {
+    if (!centre) break;
+    centre = !Overlaps(prims[k], p.a, 0.0, kDrawnGrowthPx);
+  }
+  cover.centre_visible = centre;
+  return cover;
+}
+
+}  // namespace
+
 SynthTruth GenerateTruth(const SynthOptions& options) {
   options.Check();
   SynthTruth truth;
@@ -241,35 +285,11 @@ SynthTruth GenerateTruth(const SynthOptions& options) {
                       p.a.y() > options.height - 1 - border)) {
         visible = false;
       }
-      // Covered: inside a nearer primitive as drawn (its outline grown by
-      // kDrawnGrowthPx) or outside the image.
-      int covered = 0;
       if (p.a.allFinite()) {
-        std::vector<size_t> near;
-        for (size_t k = i + 1; k < prims.size(); ++k) {
-          if (Overlaps(prims[k], p.a, p.ra, kDrawnGrowthPx)) near.push_back(k);
-        }
-        for (const Eigen::Vector2d& s : samples) {
-          const Eigen::Vector2d q = p.a + p.ra * s;
-          bool hit = q.x() < -0.5 || q.y() < -0.5 ||
-                     q.x() > options.width - 0.5 ||
-                     q.y() > options.height - 0.5;
-          for (size_t k : near) {
-            if (hit) break;
-            hit = Overlaps(prims[k], q, 0.0, kDrawnGrowthPx);
-          }
-          covered += hit;
-        }
-        truth.visible_fraction[m][f] =
-            1.0 - covered / static_cast<double>(samples.size());
-        bool centre = x.z() > 1e-3 && p.a.x() >= 0 && p.a.y() >= 0 &&
-                      p.a.x() <= options.width - 1 &&
-                      p.a.y() <= options.height - 1;
-        for (size_t k : near) {
-          if (!centre) break;
-          centre = !Overlaps(prims[k], p.a, 0.0, kDrawnGrowthPx);
-        }
-        truth.centre_visible[m][f] = centre;
+        const MarkerCover cover =
+            CoverOf(prims, i, x, options.width, options.height, samples);
+        truth.visible_fraction[m][f] = cover.visible_fraction;
+        truth.centre_visible[m][f] = cover.centre_visible;
       }
       if (truth.visible_fraction[m][f] < 1.0 - kHiddenCoverFraction) {
         visible = false;
