@@ -110,6 +110,13 @@ const std::vector<std::pair<std::string, ArgParser::Bounds>>& FlagBounds() {
       {"view-width", {16, 16384}},
       {"view-height", {16, 16384}},
       {"view-trail", {0, 100000}},
+      {"overlay-marker-radius", {0, 100, true}},
+      {"overlay-line-width", {0, 50, true}},
+      {"overlay-text-scale", {0, 10, true}},
+      {"video-crf", {0, 51}},
+      {"video-threads", {0, 256}},
+      {"gait-cycle-samples", {2, 10001}},
+      {"gait-min-event-separation", {0, 60, true}},
       // synth
       {"width", {2, 16384}},
       {"height", {2, 16384}},

@@ -19,9 +19,13 @@ void GaitAnalysisOptions::Check() const {
     ThrowBadOption("GaitAnalysisOptions.min_prominence", min_prominence,
                    "must be in (0, 1)");
   }
-  if (cycle_samples < 2) {
+  if (cycle_samples < 2 || cycle_samples > 10001) {
     ThrowBadOption("GaitAnalysisOptions.cycle_samples", cycle_samples,
-                   "must be >= 2");
+                   "must be in 2 .. 10001 (101: every 1 %)");
+  }
+  if (min_event_separation_s > 60) {
+    ThrowBadOption("GaitAnalysisOptions.min_event_separation_s",
+                   min_event_separation_s, "at most 60 s");
   }
 }
 

@@ -19,6 +19,18 @@ void OverlayOptions::Check() const {
   positive("marker_radius_px", marker_radius_px);
   positive("line_width_px", line_width_px);
   positive("text_scale", text_scale);
+  // Sizes are drawn as ints: bounded so that the scaled values fit.
+  if (marker_radius_px > 100) {
+    ThrowBadOption("OverlayOptions.marker_radius_px", marker_radius_px,
+                   "at most 100 pixels at 720 rows");
+  }
+  if (line_width_px > 50) {
+    ThrowBadOption("OverlayOptions.line_width_px", line_width_px,
+                   "at most 50 pixels at 720 rows");
+  }
+  if (text_scale > 10) {
+    ThrowBadOption("OverlayOptions.text_scale", text_scale, "at most 10");
+  }
   auto fraction = [](const char* name, double v) {
     if (!(v > 0 && v <= 1)) {
       throw InputError(std::string("OverlayOptions.") + name +

@@ -1,6 +1,8 @@
 #include "coplanar/video/video_writer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "coplanar/core/error.h"
@@ -17,12 +19,30 @@ namespace coplanar {
 
 void VideoWriterOptions::Check() const {
   if (crf < 0 || crf > 51) {
-    throw InputError("crf must be in 0..51 (got " + std::to_string(crf) + ")");
+    ThrowBadOption("VideoWriterOptions.crf", crf, "must be in 0..51");
   }
-  if (preset.empty()) throw InputError("preset must not be empty");
-  if (threads < 0) {
-    throw InputError("threads must be >= 0 (got " + std::to_string(threads) +
-                     ")");
+  if (preset.empty()) {
+    ThrowBadOption("VideoWriterOptions.preset", "''", "must not be empty");
+  }
+  // x264's presets, checked here so that the message names the flag (the
+  // fallback encoders ignore the preset).
+  static const char* const kX264Presets[] = {
+      "ultrafast", "superfast", "veryfast", "faster",   "fast",
+      "medium",    "slow",      "slower",   "veryslow", "placebo"};
+  if (codec == "libx264" &&
+      std::find(std::begin(kX264Presets), std::end(kX264Presets), preset) ==
+          std::end(kX264Presets)) {
+    ThrowBadOption("VideoWriterOptions.preset", preset,
+                   "not an x264 preset (ultrafast superfast veryfast faster "
+                   "fast medium slow slower veryslow placebo)");
+  }
+  if (threads < 0 || threads > 256) {
+    ThrowBadOption("VideoWriterOptions.threads", threads,
+                   "must be in 0..256 (0 = automatic)");
+  }
+  if (rotation_deg % 90 != 0) {
+    ThrowBadOption("VideoWriterOptions.rotation_deg", rotation_deg,
+                   "must be a multiple of 90 degrees");
   }
 }
 

@@ -114,6 +114,10 @@ TEST(Reliability, Case01_OutOfBoundsOptionsAreExitTwoNamingTheFlag) {
       {run + "--hfov 0", "--hfov"},
       {run + "--thigh-length 1e308", "--thigh-length"},
       {run + "--view-elevation 1000", "--view-elevation"},
+      {run + "--gait-cycle-samples 2000000000", "--gait-cycle-samples"},
+      {run + "--video-threads 100000", "--video-threads"},
+      {run + "--overlay-marker-radius 1e308", "--overlay-marker-radius"},
+      {run + "--overlay-text-scale 1e9", "--overlay-text-scale"},
       {track + "--max-predicted 2000000000", "--max-predicted"},
       {track + "--threads 100000", "--threads"},
       {track + "--gate 1e300", "--gate"},
@@ -146,6 +150,20 @@ TEST(Reliability, Case11_CheckMessagesNameTheFlagNotTheField) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find(flag), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("Options."), std::string::npos) << r.output;
+  }
+  // The encoder's options, refused before pass 1 (not by the encoder, in
+  // the staging folder).
+  for (const auto& [args, flag] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"--video-rotation 45", "--video-rotation"},
+           {"--video-preset bogus", "--video-preset"}}) {
+    const auto r = testing::RunCoplanar("run " + clip.video() + " --camera " +
+                                        clip.camera() + " --out " +
+                                        (dir / "out") + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(flag), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("staging"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
   }
 }
 
