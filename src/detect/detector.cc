@@ -220,13 +220,19 @@ struct MarkerDetector::Impl {
   double min_area = 0, max_area = 0;
   std::vector<std::uint8_t> lut;  // bit l set: inside leg l's HSV range
 
+  // Whole-looking blobs within `radius` of `centre` get their disc fit
+  // too (see SearchWindow::fit_whole_px).
+  struct FitZone {
+    Eigen::Vector2d centre{0, 0};
+    double radius = 0;
+  };
   // Full-resolution analysis of the blobs of `leg` around `seed`.
   void Refine(const cv::Mat& bgr, int leg, const cv::Rect& seed,
-              double prior_radius, std::vector<Detection>* out,
-              DetectStats* stats) const;
+              double prior_radius, const FitZone& fit_whole,
+              std::vector<Detection>* out, DetectStats* stats) const;
   void CoarseScan(const cv::Mat& bgr, const cv::Rect& rect, unsigned leg_bits,
-                  double prior_radius, std::vector<Detection>* out,
-                  DetectStats* stats) const;
+                  double prior_radius, const FitZone& fit_whole,
+                  std::vector<Detection>* out, DetectStats* stats) const;
   // Circle of the blob's visible outline: the contour of its weights
   // (samples x, y, w in a width x height box) at the half-coverage level.
   OutlineFit FitOutline(const std::vector<std::array<double, 3>>& samples,
@@ -305,6 +311,7 @@ int FindRoot(std::vector<Run>& runs, int i) {
 
 void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
                                       unsigned leg_bits, double prior_radius,
+                                      const FitZone& fit_whole,
                                       std::vector<Detection>* out,
                                       DetectStats* stats) const {
   const int cols = (rect.width + step - 1) / step;
@@ -394,8 +401,8 @@ void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
       const int y0 = rect.y + b.y0 * step - step;
       const int x1 = rect.x + (b.x1 + 1) * step + step;
       const int y1 = rect.y + (b.y1 + 1) * step + step;
-      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius, out,
-             stats);
+      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius,
+             fit_whole, out, stats);
     }
   }
 }
@@ -464,6 +471,7 @@ OutlineFit MarkerDetector::Impl::FitOutline(
 
 void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
                                   const cv::Rect& seed, double prior_radius,
+                                  const FitZone& fit_whole,
                                   std::vector<Detection>* out,
                                   DetectStats* stats) const {
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
@@ -693,7 +701,8 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
     }
     const bool want_fit =
         options.fit_partial &&
-        (!whole || d.edge_deficit_px > options.fit_edge_deficit_px);
+        (!whole || d.edge_deficit_px > options.fit_edge_deficit_px ||
+         (d.pixel - fit_whole.centre).norm() < fit_whole.radius);
     if (want_fit && d.area_px >= 0.3 * min_area) {
       d.fit = FitOutline(samples, region.cols, region.rows, ox, oy, m0,
                          prior_radius);
@@ -717,7 +726,7 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
       if (stats) ++stats->partial;
     }
     bool duplicate = false;
-    for (const Detection& e : *out) {
+    for (Detection& e : *out) {
       // The same blob found from two overlapping search windows (a partial
       // one's circle may differ with the window's radius): two markers of
       // a leg are never within half a radius.
@@ -725,9 +734,12 @@ void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
           e.partial || d.partial
               ? std::max(0.5, 0.5 * std::min(e.radius_px, d.radius_px))
               : 0.5;
-      duplicate =
-          duplicate ||
-          (e.leg == leg && (e.pixel - d.pixel).squaredNorm() < near * near);
+      const bool same =
+          e.leg == leg && (e.pixel - d.pixel).squaredNorm() < near * near;
+      // Found whole from a window that did not ask for its fit: keep the
+      // fit this one has.
+      if (same && !e.partial && !d.partial && !e.fit.ok) e.fit = d.fit;
+      duplicate = duplicate || same;
     }
     if (!duplicate) out->push_back(d);
   }
@@ -743,7 +755,7 @@ std::vector<Detection> MarkerDetector::Detect(
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   if (!windows) {
     const unsigned all = (1u << impl_->markers.legs.size()) - 1;
-    impl_->CoarseScan(bgr, image, all, 0.0, &out, stats);
+    impl_->CoarseScan(bgr, image, all, 0.0, {}, &out, stats);
   } else {
     for (const SearchWindow& w : *windows) {
       if (w.leg < 0 || w.leg >= static_cast<int>(impl_->markers.legs.size())) {
@@ -751,7 +763,8 @@ std::vector<Detection> MarkerDetector::Detect(
       }
       const cv::Rect r = w.rect & image;
       if (r.empty()) continue;
-      impl_->CoarseScan(bgr, r, 1u << w.leg, w.radius_px, &out, stats);
+      const Impl::FitZone zone{w.fit_centre, w.fit_whole_px};
+      impl_->CoarseScan(bgr, r, 1u << w.leg, w.radius_px, zone, &out, stats);
     }
   }
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {

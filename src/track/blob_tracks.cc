@@ -67,8 +67,8 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     }
     blob.moved = std::max(blob.moved, (d.pixel - blob.birth).norm());
     blob.history.push_back({frame, d.pixel, d.area_px, d.circularity,
-                            d.edge_deficit_px, d.sd_px, d.radius_px,
-                            d.partial});
+                            d.edge_deficit_px, d.sd_px, d.radius_px, d.partial,
+                            d.partial ? OutlineFit() : d.fit});
     while (static_cast<int>(blob.history.size()) > options.history_frames) {
       blob.history.pop_front();
     }
@@ -87,7 +87,8 @@ void MarkerTracker::Impl::AssociateBlobs(Leg& leg,
     if (options.history_frames > 0) {
       blob.history.push_back({frame, blob.p, all[d].area_px, all[d].circularity,
                               all[d].edge_deficit_px, all[d].sd_px,
-                              all[d].radius_px, all[d].partial});
+                              all[d].radius_px, all[d].partial,
+                              all[d].partial ? OutlineFit() : all[d].fit});
     }
     leg.blobs.push_back(std::move(blob));
   }

@@ -116,6 +116,7 @@ void MarkerTracker::Impl::AcceptMeasurements(Leg& leg,
       if (b && !b->history.empty() && b->history.back().frame == frame) {
         b->history.back().pixel = d.pixel;
         b->history.back().sd_px = d.sd_px;
+        b->history.back().radius = d.radius_px;
         b->history.back().partial = true;
       }
       if (b) b->p = b->last = d.pixel;
@@ -252,7 +253,6 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
   for (auto it = blob.history.rbegin(); it != blob.history.rend(); ++it) {
     const Blob::Seen& h = *it;
     const int f = h.frame;
-    const Vec2& px = h.pixel;
     if (f >= frame) {
       ref_area = h.area;
       ref_circ = h.circularity;
@@ -260,25 +260,36 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     }
     const double loss = (1 - h.circularity / circ) +
                         kAreaLossWeight * (1 - h.area / area_near(f));
-    // A partly covered blob measured by its circle is filled in as such;
-    // the shape tests are for centroids.
-    if (h.partial) {
-      // Its circle must have the marker's size then (see
-      // kReacquirePartialRadiusTolerance).
-      if (!(std::abs(h.radius / ExpectedRadiusAt(leg_index, j, f) - 1) <=
-            kReacquirePartialRadiusTolerance)) {
-        continue;
+    // Whether a disc fitted to the blob has the marker's size then (see
+    // kReacquirePartialRadiusTolerance).
+    auto sized = [&](double radius) {
+      return std::abs(radius / ExpectedRadiusAt(leg_index, j, f) - 1) <=
+             kReacquirePartialRadiusTolerance;
+    };
+    bool partial = h.partial;
+    Vec2 px = h.pixel;
+    double sd_px = h.sd_px;
+    if (!partial) {
+      // The shape tests are for centroids: a blob that fails them is
+      // partly covered, filled in by its disc fit when it has one of the
+      // marker's size.
+      const bool whole =
+          !(options.partial_shape_loss > 0 &&
+            loss > ShapeTolerance(std::sqrt(area_near(f) / M_PI))) &&
+          !(options.returning_cover_score > 0 && ref_area > 0 &&
+            CoverScore(h.area, h.circularity, h.edge_deficit, ref_area,
+                       ref_circ) > options.returning_cover_score);
+      if (!whole) {
+        if (!h.fit.ok || !sized(h.fit.radius_px)) continue;
+        partial = true;
+        px = h.fit.pixel;
+        sd_px = h.fit.sd_px;
       }
-    } else if (options.partial_shape_loss > 0 &&
-               loss > ShapeTolerance(std::sqrt(area_near(f) / M_PI))) {
+    } else if (!sized(h.radius)) {
+      // A partly covered blob measured by its disc is filled in as such.
       continue;
     }
-    if (!h.partial && options.returning_cover_score > 0 && ref_area > 0 &&
-        CoverScore(h.area, h.circularity, h.edge_deficit, ref_area, ref_circ) >
-            options.returning_cover_score) {
-      continue;
-    }
-    if (ref_area > 0 && !h.partial) {
+    if (ref_area > 0 && !partial) {
       ref_area = Blend(ref_area, h.area, kSlotAreaMean);
       ref_circ = Blend(ref_circ, h.circularity, kSlotShapeMean);
     }
@@ -288,7 +299,7 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
     if (tm.status == MarkerStatus::kDetected) continue;
     tm.pixel = px;
     tm.status = MarkerStatus::kDetected;
-    tm.sd_px = h.sd_px;
+    tm.sd_px = sd_px;
     tm.detection = -1;
     tm.radius_px = blob.radius;
     ++stats.backfilled;

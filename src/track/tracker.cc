@@ -155,6 +155,14 @@ const TrackerFrame& MarkerTracker::Update(const std::vector<Detection>& input) {
         }
         s.p = s.last = d.pixel;
         s.last_seen = m.frame;
+        // Signs of a cover: partial, or a whole-looking blob whose size,
+        // roundness and outline score as a returning marker's would be
+        // refused (see TrackerOptions::returning_cover_score).
+        s.last_covered =
+            d.partial ||
+            (s.area > 0 && m.options.returning_cover_score > 0 &&
+             m.CoverScore(d.area_px, d.circularity, d.edge_deficit_px, s.area,
+                          s.circularity) > m.options.returning_cover_score);
         s.has_pos = true;
         s.misses = 0;
         // A partly covered marker's area and shape are not its own; its
@@ -322,11 +330,16 @@ std::vector<SearchWindow> MarkerTracker::SearchWindows(int width, int height,
         const Vec2 c = s.p + s.v;
         const double half = kWindowGates * m.SlotGate(leg, s) +
                             kWindowMarginRadii * radius + kWindowMarginPx;
+        // A joint not measured in the last frame comes back, one measured
+        // with signs of a cover is likely still covered: its blob may be
+        // judged partly covered (ShapeOk) and is then measured by its disc.
+        // Only blobs the joint may take (within its gate) are fitted.
         windows.push_back(
             {static_cast<int>(l),
              rect_of(c.x() - half, c.y() - half, c.x() + half, c.y() + half) &
                  image,
-             s.radius > 0 ? s.radius : m.MeanRadius(leg)});
+             s.radius > 0 ? s.radius : m.MeanRadius(leg), c,
+             s.misses > 0 || s.last_covered ? m.SlotGate(leg, s) : 0.0});
         continue;
       }
       // A lost joint lies within reach of every placed joint of its leg,

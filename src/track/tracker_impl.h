@@ -164,6 +164,10 @@ struct Blob {
     double sd_px;  // the detection's position sd
     double radius;
     bool partial;  // measured by its outline's circle (partly covered)
+    // The disc fit of a blob that passed the detector's whole-marker
+    // gates (Detection::fit; !fit.ok when none): backfill measures it so
+    // when the blob's shape says it was partly covered.
+    OutlineFit fit;
   };
   std::deque<Seen> history;  // measurements, oldest first
 };
@@ -177,6 +181,9 @@ struct Slot {
   int det = -1;          // accepted detection this frame
   int last_seen = -1;    // frame of the last accepted detection
   double area_seen = 0;  // running area at the last accepted detection
+  // The last accepted detection was partial, or whole-looking with the
+  // cover score of a partly covered one (see Update()).
+  bool last_covered = false;
 };
 
 struct Leg {

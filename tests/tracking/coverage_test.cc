@@ -196,15 +196,25 @@ TEST(Coverage, DISABLED_MarkersCutByTheImageBorderLightlyCovered) {
 }
 
 TEST(Coverage, RunningAt20DegIdentity) { ExpectIdentity("run20"); }
-// Measured: 0.978 of markers, left leg 0.946 (0.938 and 0.849 before
-// partial re-acquisition: the left waist was lost behind the arm for 12
-// frames, as on walk20).
+// Measured: 0.982 of markers, left leg 0.957 (0.978 / 0.946 before
+// backfill took disc fits; 0.938 and 0.849 before partial re-acquisition:
+// the left waist was lost behind the arm for 12 frames, as on walk20).
+// Missed: the left knee at frame 29 (46 % covered, its fit 2.4 px off, sd
+// 0.69 px: refused by max_partial_sd_fraction), the left waist at 34 and
+// 37 (never seen whole, fits of sd 0.71 and 0.65 px: refused by
+// kUnsizedPartialMaxSdPx; taking them costs the 10-25 % bin 0.41 -> 0.58
+// px), the left ankle at 5 (whole, judged covered before the leg was
+// found, no fit).
 TEST(Coverage, DISABLED_RunningAt20DegRecall) { ExpectRecall("run20"); }
 TEST(Coverage, RunningAt20DegAccuracy) { ExpectAccuracy("run20"); }
 
 TEST(Coverage, RunningAt40DegIdentity) { ExpectIdentity("run40"); }
-// Measured: 0.963 of markers, left leg 0.919.
-TEST(Coverage, DISABLED_RunningAt40DegRecall) { ExpectRecall("run40"); }
+// 0.963 of markers, left leg 0.919, while backfill took no disc fits and
+// whole-looking blobs were fitted only with an outline deficit over
+// fit_edge_deficit_px (the left ankle, small and receding, judged partly
+// covered at frames 6-7 and 11-12 with no fit to measure it); 0.992, left
+// leg 0.982 since.
+TEST(Coverage, RunningAt40DegRecall) { ExpectRecall("run40"); }
 // Measured: 10-25 % covered 0.55 px RMSE.
 TEST(Coverage, DISABLED_RunningAt40DegAccuracy) { ExpectAccuracy("run40"); }
 

@@ -196,5 +196,34 @@ TEST(PartialMarker, WholeMarkerIsExactlyAsBefore) {
   }
 }
 
+// A window's fit zone (SearchWindow::fit_whole_px, set by the tracker
+// around a returning marker's prediction): whole markers inside it carry
+// their disc fit, others do not, and the whole-marker measurement is the
+// same either way.
+TEST(PartialMarker, WholeMarkersNearAFitCentreCarryTheirDiscFit) {
+  MarkerDetector detector(MarkerSet::Default(), FitPartial());
+  cv::Mat img(140, 220, CV_8UC3, kGrey);
+  const Eigen::Vector2d near(60.3, 70.6), far(160.7, 70.2);
+  DrawDisc(&img, near, 7, kGreen);
+  DrawDisc(&img, far, 7, kGreen);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.6);
+  AddNoise(&img, 2.0, 21);
+  const cv::Rect all(0, 0, img.cols, img.rows);
+  SearchWindow zone{0, all, 7, Eigen::Vector2d(62, 69), 10};
+  const std::vector<SearchWindow> with = {zone}, without = {{0, all, 7}};
+  const std::vector<Detection> a = detector.Detect(img, &with);
+  const std::vector<Detection> b = detector.Detect(img, &without);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const bool is_near = (a[i].pixel - near).norm() < 1;
+    EXPECT_FALSE(a[i].partial);
+    EXPECT_EQ(a[i].fit.ok, is_near) << i;
+    EXPECT_FALSE(b[i].fit.ok) << i;
+    EXPECT_EQ(a[i].pixel, b[i].pixel);
+    if (is_near) EXPECT_LT((a[i].fit.pixel - near).norm(), 0.3);
+  }
+}
+
 }  // namespace
 }  // namespace coplanar

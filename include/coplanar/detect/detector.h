@@ -116,6 +116,13 @@ struct SearchWindow {
   // The marker's expected radius there (the tracker's running radius),
   // pixels; ties the radius of a partial marker's circle fit. 0 = unknown.
   double radius_px = 0.0;
+  // With DetectOptions::fit_partial: blobs within fit_whole_px of
+  // fit_centre (pixels; 0 = none) carry their disc fit (Detection::fit),
+  // whole-looking ones too. The tracker asks it around the prediction of a
+  // marker coming back after a gap or seen with signs of a cover: a blob
+  // it judges partly covered is then measured by its disc.
+  Eigen::Vector2d fit_centre{0, 0};
+  double fit_whole_px = 0.0;
 };
 
 // Circle fitted to the visible part of a blob's outline.
@@ -144,8 +151,9 @@ struct Detection {
   // A partly covered or border-cut marker: `pixel`, `radius_px` and
   // `sd_px` are those of `fit` (its circle), `area_px` what is visible.
   bool partial = false;
-  // The circle fit: for partial blobs, and for whole ones whose outline
-  // deficit exceeds DetectOptions::fit_edge_deficit_px (else !fit.ok).
+  // The circle fit: for partial blobs, for whole ones whose outline
+  // deficit exceeds DetectOptions::fit_edge_deficit_px and for blobs near
+  // a SearchWindow's fit_centre (else !fit.ok).
   OutlineFit fit;
 };
 
