@@ -35,29 +35,25 @@ double Percent(int part, int whole) {
   return whole > 0 ? 100.0 * part / whole : NAN;
 }
 
-LegMetrics EvaluateLeg(const Trajectories3D& truth,
-                       const Trajectories3D& estimate,
-                       const std::vector<std::pair<int, int>>& pairs,
-                       const std::string& leg, const EvalOptions& options) {
-  LegMetrics m;
-  m.leg = leg;
-  std::vector<const JointTrajectory*> t_joints, e_joints;
-  for (const std::string& joint : options.joints) {
-    const JointTrajectory* t = truth.Find(leg, joint);
-    const JointTrajectory* e = estimate.Find(leg, joint);
-    if (!t) throw InputError("truth has no " + leg + " " + joint);
-    if (!e) throw InputError("estimate has no " + leg + " " + joint);
-    t_joints.push_back(t);
-    e_joints.push_back(e);
-  }
-  const size_t nj = t_joints.size();
-  m.frames_truth = truth.num_frames();
+// The leg's joints in the truth and the estimate, in EvalOptions::joints
+// order (waist, knee, ankle).
+struct LegJoints {
+  std::vector<const JointTrajectory*> truth, estimate;
+};
 
-  // Coverage over the truth's frames (a frame absent from the estimate is
-  // not reconstructed).
+// Frames reconstructed (all joints finite), measured or from the model,
+// over the truth's frames.
+void CountCoverage(int truth_frames,
+                   const std::vector<std::pair<int, int>>& pairs,
+                   const LegJoints& joints, LegMetrics* out) {
+  LegMetrics& m = *out;
+  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
+                          &e_joints = joints.estimate;
+  const size_t nj = t_joints.size();
+  // A frame absent from the estimate is not reconstructed.
   std::map<int, int> estimate_row;
   for (const auto& [ti, ei] : pairs) estimate_row[ti] = ei;
-  for (int ti = 0; ti < truth.num_frames(); ++ti) {
+  for (int ti = 0; ti < truth_frames; ++ti) {
     auto it = estimate_row.find(ti);
     if (it == estimate_row.end()) continue;
     const int ei = it->second;
@@ -77,24 +73,17 @@ LegMetrics EvaluateLeg(const Trajectories3D& truth,
   m.coverage_pct = Percent(m.frames_reconstructed, m.frames_truth);
   m.measured_pct = Percent(m.frames_measured, m.frames_truth);
   m.model_pct = Percent(m.frames_model, m.frames_truth);
+}
 
-  // Thigh lengths: mean over frames where both ends are finite.
-  auto mean_length = [&](const std::vector<const JointTrajectory*>& js, int n) {
-    double sum = 0;
-    int count = 0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d& a = js[0]->camera[i];
-      const Eigen::Vector3d& b = js[1]->camera[i];
-      if (!a.allFinite() || !b.allFinite()) continue;
-      sum += (a - b).norm();
-      ++count;
-    }
-    return count ? sum / count : NAN;
-  };
-  m.true_thigh_length = mean_length(t_joints, truth.num_frames());
-  m.estimated_thigh_length = mean_length(e_joints, estimate.num_frames());
-
-  // Point pairs for the alignment.
+// P-MPJPE: the mean point error after the best similarity alignment
+// (Umeyama) of the estimate to the truth.
+void AlignedPointError(const std::vector<std::pair<int, int>>& pairs,
+                       const LegJoints& joints, const EvalOptions& options,
+                       LegMetrics* out) {
+  LegMetrics& m = *out;
+  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
+                          &e_joints = joints.estimate;
+  const size_t nj = t_joints.size();
   std::vector<Eigen::Vector3d> src, dst;
   for (const auto& [ti, ei] : pairs) {
     for (size_t j = 0; j < nj; ++j) {
@@ -133,8 +122,16 @@ LegMetrics EvaluateLeg(const Trajectories3D& truth,
       m.pmpjpe_pct_thigh = 100.0 * mean / m.true_thigh_length;
     }
   }
+}
 
-  // Knee angle, no alignment (needs waist, knee, ankle).
+// Knee flexion error, no alignment (needs waist, knee, ankle).
+void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
+                    const LegJoints& joints, const EvalOptions& options,
+                    LegMetrics* out) {
+  LegMetrics& m = *out;
+  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
+                          &e_joints = joints.estimate;
+  const size_t nj = t_joints.size();
   if (nj >= 3) {
     double sq = 0, bias = 0, worst = 0;
     int n = 0;
@@ -167,6 +164,45 @@ LegMetrics EvaluateLeg(const Trajectories3D& truth,
       m.knee_max_error_deg = worst;
     }
   }
+}
+
+LegMetrics EvaluateLeg(const Trajectories3D& truth,
+                       const Trajectories3D& estimate,
+                       const std::vector<std::pair<int, int>>& pairs,
+                       const std::string& leg, const EvalOptions& options) {
+  LegMetrics m;
+  m.leg = leg;
+  std::vector<const JointTrajectory*> t_joints, e_joints;
+  for (const std::string& joint : options.joints) {
+    const JointTrajectory* t = truth.Find(leg, joint);
+    const JointTrajectory* e = estimate.Find(leg, joint);
+    if (!t) throw InputError("truth has no " + leg + " " + joint);
+    if (!e) throw InputError("estimate has no " + leg + " " + joint);
+    t_joints.push_back(t);
+    e_joints.push_back(e);
+  }
+  m.frames_truth = truth.num_frames();
+
+  const LegJoints joints{t_joints, e_joints};
+  CountCoverage(truth.num_frames(), pairs, joints, &m);
+  // Thigh lengths: mean over frames where both ends are finite.
+  auto mean_length = [&](const std::vector<const JointTrajectory*>& js, int n) {
+    double sum = 0;
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d& a = js[0]->camera[i];
+      const Eigen::Vector3d& b = js[1]->camera[i];
+      if (!a.allFinite() || !b.allFinite()) continue;
+      sum += (a - b).norm();
+      ++count;
+    }
+    return count ? sum / count : NAN;
+  };
+  m.true_thigh_length = mean_length(t_joints, truth.num_frames());
+  m.estimated_thigh_length = mean_length(e_joints, estimate.num_frames());
+
+  AlignedPointError(pairs, joints, options, &m);
+  KneeAngleError(pairs, joints, options, &m);
   return m;
 }
 
