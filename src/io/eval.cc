@@ -47,8 +47,8 @@ void CountCoverage(int truth_frames,
                    const std::vector<std::pair<int, int>>& pairs,
                    const LegJoints& joints, LegMetrics* out) {
   LegMetrics& m = *out;
-  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
-                          &e_joints = joints.estimate;
+  const auto& t_joints = joints.truth;
+  const auto& e_joints = joints.estimate;
   const size_t nj = t_joints.size();
   // A frame absent from the estimate is not reconstructed.
   std::map<int, int> estimate_row;
@@ -81,8 +81,8 @@ void AlignedPointError(const std::vector<std::pair<int, int>>& pairs,
                        const LegJoints& joints, const EvalOptions& options,
                        LegMetrics* out) {
   LegMetrics& m = *out;
-  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
-                          &e_joints = joints.estimate;
+  const auto& t_joints = joints.truth;
+  const auto& e_joints = joints.estimate;
   const size_t nj = t_joints.size();
   std::vector<Eigen::Vector3d> src, dst;
   for (const auto& [ti, ei] : pairs) {
@@ -129,8 +129,8 @@ void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
                     const LegJoints& joints, const EvalOptions& options,
                     LegMetrics* out) {
   LegMetrics& m = *out;
-  const std::vector<const JointTrajectory*>&t_joints = joints.truth,
-                          &e_joints = joints.estimate;
+  const auto& t_joints = joints.truth;
+  const auto& e_joints = joints.estimate;
   const size_t nj = t_joints.size();
   if (nj >= 3) {
     double sq = 0, bias = 0, worst = 0;
