@@ -1,0 +1,127 @@
+// The coarse colour scan: every step-th pixel through the look-up table,
+// runs of set samples per row joined into components (see detector.h).
+#include <algorithm>
+#include <vector>
+
+#include "detector_impl.h"
+
+namespace coplanar {
+namespace {
+
+using detection::LutIndex;
+
+// A horizontal run of set samples in one coarse row, with union-find.
+struct Run {
+  int row, x0, x1;  // samples x0..x1 inclusive
+  int parent;
+};
+
+int FindRoot(std::vector<Run>& runs, int i) {
+  while (runs[i].parent != i) {
+    runs[i].parent = runs[runs[i].parent].parent;
+    i = runs[i].parent;
+  }
+  return i;
+}
+
+}  // namespace
+
+void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
+                                      unsigned leg_bits, double prior_radius,
+                                      const FitZone& fit_whole,
+                                      std::vector<Detection>* out,
+                                      DetectStats* stats) const {
+  const int cols = (rect.width + step - 1) / step;
+  const int rows = (rect.height + step - 1) / step;
+  if (cols <= 0 || rows <= 0) return;
+  const int num_legs = static_cast<int>(markers.legs.size());
+  // Classify the samples row by row and collect runs per leg; the marker
+  // colours are rare in a frame, so labelling runs (union-find with 8-
+  // connectivity to the previous row) costs far less than labelling the
+  // whole grid.
+  std::vector<std::vector<Run>> runs(num_legs);
+  std::vector<int> prev_begin(num_legs, 0), prev_end(num_legs, 0);
+  std::vector<std::uint8_t> row_bits(static_cast<size_t>(cols) + 8, 0);
+  const std::uint8_t* table = lut.data();
+  const int stride = 3 * step;
+  for (int j = 0; j < rows; ++j) {
+    const std::uint8_t* src =
+        bgr.ptr<std::uint8_t>(rect.y + j * step) + 3 * rect.x;
+    std::uint8_t any = 0;
+    for (int i = 0; i < cols; ++i, src += stride) {
+      const std::uint8_t b = table[LutIndex(src[0], src[1], src[2])] & leg_bits;
+      row_bits[i] = b;
+      any |= b;
+    }
+    for (int l = 0; l < num_legs; ++l) {
+      std::vector<Run>& r = runs[l];
+      const int begin = static_cast<int>(r.size());
+      const std::uint8_t bit = static_cast<std::uint8_t>(1u << l);
+      if (any & bit) {
+        for (int i = 0; i < cols;) {
+          if (!(row_bits[i] & bit)) {
+            ++i;
+            continue;
+          }
+          int k = i;
+          while (k + 1 < cols && (row_bits[k + 1] & bit)) ++k;
+          const int index = static_cast<int>(r.size());
+          r.push_back({j, i, k, index});
+          // Union with the runs of the previous row that touch it.
+          for (int q = prev_begin[l]; q < prev_end[l]; ++q) {
+            if (r[q].x1 < i - 1) continue;
+            if (r[q].x0 > k + 1) break;
+            const int a = FindRoot(r, q), c = FindRoot(r, index);
+            if (a != c) r[std::max(a, c)].parent = std::min(a, c);
+          }
+          i = k + 1;
+        }
+      }
+      prev_begin[l] = begin;
+      prev_end[l] = static_cast<int>(r.size());
+    }
+  }
+  if (stats) stats->pixels_scanned += static_cast<long>(rows) * cols;
+  const double sample_area = static_cast<double>(step) * step;
+  const double max_extent = 2.5 * markers.max_radius_px + 2 * step;
+  struct Box {
+    int x0, y0, x1, y1;
+    long count;
+  };
+  for (int l = 0; l < num_legs; ++l) {
+    std::vector<Run>& r = runs[l];
+    if (r.empty()) continue;
+    std::vector<int> box_of(r.size(), -1);
+    std::vector<Box> boxes;
+    for (size_t i = 0; i < r.size(); ++i) {
+      const int root = FindRoot(r, static_cast<int>(i));
+      if (box_of[root] < 0) {
+        box_of[root] = static_cast<int>(boxes.size());
+        boxes.push_back({r[i].x0, r[i].row, r[i].x1, r[i].row, 0});
+      }
+      Box& b = boxes[box_of[root]];
+      b.x0 = std::min(b.x0, r[i].x0);
+      b.x1 = std::max(b.x1, r[i].x1);
+      b.y0 = std::min(b.y0, r[i].row);
+      b.y1 = std::max(b.y1, r[i].row);
+      b.count += r[i].x1 - r[i].x0 + 1;
+    }
+    if (stats) stats->coarse_components += static_cast<long>(boxes.size());
+    for (const Box& b : boxes) {
+      const double area = b.count * sample_area;
+      if (area < 0.3 * min_area || area > 2.0 * max_area) continue;
+      if ((b.x1 - b.x0 + 1) * step > max_extent ||
+          (b.y1 - b.y0 + 1) * step > max_extent) {
+        continue;
+      }
+      const int x0 = rect.x + b.x0 * step - step;
+      const int y0 = rect.y + b.y0 * step - step;
+      const int x1 = rect.x + (b.x1 + 1) * step + step;
+      const int y1 = rect.y + (b.y1 + 1) * step + step;
+      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius,
+             fit_whole, out, stats);
+    }
+  }
+}
+
+}  // namespace coplanar
