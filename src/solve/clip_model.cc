@@ -346,6 +346,12 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  // Eigen's simplicial Cholesky on this banded system: 21 ms a step for 600
+  // frames against SuiteSparse's 44 (CHOLMOD's supernodes pay on denser
+  // factors).
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    solver_options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  }
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.num_threads = 1;  // same input, same output
   solver_options.function_tolerance = 1e-10;

@@ -3,10 +3,13 @@
 // covariance is the inverse of J^T J at the optimum).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <climits>
 #include <cmath>
 #include <functional>
+#include <set>
 #include <utility>
 
+#include "clip_covariance.h"
 #include "clip_state.h"
 
 namespace coplanar::clip {
@@ -62,20 +65,30 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
                   double thigh, ceres::Problem* problem,
                   const std::vector<LegState*>& legs,
                   ClipModelSummary* summary) {
-  // Covariance of each row's frame block with itself and with its clip
-  // block, and of each clip block.
-  std::vector<std::pair<const double*, const double*>> pairs;
+  // The covariance of each row's frame block with itself and with its clip
+  // block, and of each clip block: frame blocks in time order (the band),
+  // the rest shared.
+  std::vector<double*> banded, shared;
+  int first = INT_MAX, last = -1;
   for (LegState* leg : legs) {
-    pairs.emplace_back(leg->clip.data(), leg->clip.data());
-    for (int r = leg->first; r <= leg->last; ++r) {
-      pairs.emplace_back(leg->frame(r), leg->frame(r));
-      pairs.emplace_back(leg->frame(r), leg->clip.data());
+    first = std::min(first, leg->first);
+    last = std::max(last, leg->last);
+  }
+  for (int r = first; r <= last; ++r) {
+    for (LegState* leg : legs) {
+      if (leg->Covers(r)) banded.push_back(leg->frame(r));
     }
   }
-  ceres::Covariance::Options covariance_options;
-  covariance_options.num_threads = 1;
-  ceres::Covariance covariance(covariance_options);
-  summary->covariance_ok = covariance.Compute(pairs, problem);
+  {
+    std::vector<double*> all;
+    problem->GetParameterBlocks(&all);
+    const std::set<double*> in_band(banded.begin(), banded.end());
+    for (double* block : all) {
+      if (!in_band.count(block)) shared.push_back(block);
+    }
+  }
+  BandedCovariance covariance;
+  summary->covariance_ok = covariance.Compute(banded, shared, problem);
 
   double squared_px = 0.0;
   int observations = 0;
@@ -87,8 +100,7 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
     const int R = int(leg->out[0]->camera.size());
     Eigen::Matrix<double, kClipSize, kClipSize, Eigen::RowMajor> cc;
     if (summary->covariance_ok) {
-      covariance.GetCovarianceBlock(leg->clip.data(), leg->clip.data(),
-                                    cc.data());
+      covariance.GetBlock(leg->clip.data(), leg->clip.data(), cc.data());
     }
     int last_window = -1;
     for (int r = 0; r < R; ++r) {
@@ -107,9 +119,8 @@ void WriteOutputs(const Camera& camera, const ClipModelOptions& options,
       if (summary->covariance_ok) {
         Eigen::Matrix<double, kFrameSize, kFrameSize, Eigen::RowMajor> ff;
         Eigen::Matrix<double, kFrameSize, kClipSize, Eigen::RowMajor> fc;
-        covariance.GetCovarianceBlock(leg->frame(r), leg->frame(r), ff.data());
-        covariance.GetCovarianceBlock(leg->frame(r), leg->clip.data(),
-                                      fc.data());
+        covariance.GetBlock(leg->frame(r), leg->frame(r), ff.data());
+        covariance.GetBlock(leg->frame(r), leg->clip.data(), fc.data());
         cov.topLeftCorner<kFrameSize, kFrameSize>() = ff;
         cov.topRightCorner<kFrameSize, kClipSize>() = fc;
         cov.bottomLeftCorner<kClipSize, kFrameSize>() = fc.transpose();

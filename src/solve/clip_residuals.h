@@ -69,14 +69,16 @@ void Hip(const PlaneFrameT<T>& p, const T* f, T* hip) {
 
 // The three markers (joint centres in the plane plus each marker's offset
 // along the normal), camera frame: markers[3 * joint + axis].
+// Only the first `joints` markers are written (a residual of one marker
+// needs no more).
 template <typename T>
-void Markers(const T* f, const T* clip, T* markers) {
+void Markers(const T* f, const T* clip, T* markers, int joints = kJoints) {
   using std::cos;
   using std::sin;
   const PlaneFrameT<T> p(f);
   T joint[3];
   Hip(p, f, joint);
-  for (int j = 0; j < kJoints; ++j) {
+  for (int j = 0; j < joints; ++j) {
     T in_plane[3] = {T(0.0), T(0.0), T(0.0)};
     if (j > 0) {
       const T length = clip[j - 1] + f[6 + j];
@@ -108,7 +110,7 @@ struct Reprojection {
   template <typename T>
   bool operator()(const T* f, const T* clip, T* residual) const {
     T markers[3 * kJoints];
-    Markers(f, clip, markers);
+    Markers(f, clip, markers, joint + 1);
     const T* X = markers + 3 * joint;
     if (!(X[2] > T(1e-9))) return false;  // behind the camera: infeasible
     T uv[2];

@@ -105,7 +105,9 @@ BENCHMARK(BM_LengthCriterion30)->Unit(benchmark::kMicrosecond);
 // that any length stays in the image), 720p, 0.3 px noise on the detected
 // markers, hidden markers lost. range(0) = frames, range(1) = 1 with the
 // clip model (--clip-model), 0 the windows alone (today's default): their
-// ratio in the same run is the model's cost.
+// ratio in the same run is the model's cost. The model is timed on 600
+// frames only: it takes its iteration limit on this treadmill clip (time
+// linear in the frames: 20000 took minutes).
 Tracks2D ClipTracks(int frames, Camera* camera) {
   SynthOptions o;
   o.frames = frames;
@@ -154,7 +156,6 @@ BENCHMARK(BM_SolveClip)
     ->Args({1000, 0})
     ->Args({5000, 0})
     ->Args({20000, 0})
-    ->Args({20000, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -6,9 +6,11 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
 #include <random>
 
+#include "../../src/solve/clip_covariance.h"
 #include "../../src/solve/clip_residuals.h"
 #include "coplanar/core/error.h"
 #include "solve/scenario.h"
@@ -280,9 +282,13 @@ TEST(ClipModel, DefaultClipMeetsThePlanarTargets) {
   for (const JointTrajectory& j : o.result.trajectories.joints) {
     ASSERT_EQ(j.sd.size(), j.camera.size());
     for (size_t f = 0; f < j.camera.size(); ++f) {
-      if (j.camera[f].allFinite()) EXPECT_TRUE(std::isfinite(j.sd[f]));
+      if (j.camera[f].allFinite()) {
+        EXPECT_TRUE(std::isfinite(j.sd[f]));
+      }
     }
-    if (j.joint == "knee") EXPECT_EQ(j.angle_sd_deg.size(), j.camera.size());
+    if (j.joint == "knee") {
+      EXPECT_EQ(j.angle_sd_deg.size(), j.camera.size());
+    }
   }
 }
 
@@ -464,6 +470,103 @@ TEST(ClipModel, RecordedWalkMeetsTheTargets) {
     EXPECT_GE(m.coverage_pct, 80.0) << what;
     EXPECT_EQ(o.hidden_but_measured, 0) << what;
   }
+}
+
+}  // namespace
+}  // namespace coplanar
+
+namespace coplanar {
+namespace {
+
+// A chain of blocks coupled to their neighbours (as the model's frames
+// are by its temporal priors) and to two shared blocks: the banded
+// covariance's blocks equal ceres::Covariance's.
+struct ChainLink {
+  ChainLink(double a, double b, double c) : a(a), b(b), c(c) {}
+  template <typename T>
+  bool operator()(const T* x0, const T* x1, const T* x2, const T* g,
+                  T* residual) const {
+    using std::sin;
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = a * x0[i] + b * x1[(i + 1) % 3] - x2[i] +
+                    c * sin(g[i % 2]) + 0.1 * x1[i] * x1[i];
+    }
+    return true;
+  }
+  double a, b, c;
+};
+struct BlockPrior {
+  explicit BlockPrior(double sd) : sd(sd) {}
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = (x[i] - 0.1 * i) / sd;
+    return true;
+  }
+  double sd;
+};
+
+TEST(ClipModel, BandedCovarianceMatchesCeres) {
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr int kBlocks = 40;
+  std::vector<std::array<double, 3>> x(kBlocks);
+  std::array<double, 2> g = {0.2, -0.3};
+  std::array<double, 3> h = {0.1, 0.0, 0.4};
+  for (auto& b : x) b = {u(random), u(random), u(random)};
+  ceres::Problem problem;
+  for (int i = 0; i + 2 < kBlocks; ++i) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ChainLink, 3, 3, 3, 3, 2>(
+            new ChainLink(u(random), u(random), u(random))),
+        new ceres::HuberLoss(1.0), x[i].data(), x[i + 1].data(),
+        x[i + 2].data(), g.data());
+  }
+  for (int i = 0; i < kBlocks; i += 7) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ChainLink, 3, 3, 3, 3, 2>(
+            new ChainLink(u(random), 0.5, 0.3)),
+        nullptr, x[i].data(), h.data(), x[(i + 1) % kBlocks].data(), g.data());
+  }
+  for (auto& b : x) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<BlockPrior, 3, 3>(new BlockPrior(2.0)),
+        nullptr, b.data());
+  }
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<BlockPrior, 3, 3>(new BlockPrior(2.0)),
+      nullptr, h.data());
+  std::vector<double*> banded, shared = {g.data(), h.data()};
+  for (auto& b : x) banded.push_back(b.data());
+  clip::BandedCovariance mine;
+  ASSERT_TRUE(mine.Compute(banded, shared, &problem));
+  ceres::Covariance::Options options;
+  ceres::Covariance theirs(options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (int i = 0; i < kBlocks; ++i) {
+    pairs.emplace_back(x[i].data(), x[i].data());
+    if (i + 1 < kBlocks) pairs.emplace_back(x[i].data(), x[i + 1].data());
+    pairs.emplace_back(x[i].data(), g.data());
+    pairs.emplace_back(x[i].data(), h.data());
+  }
+  pairs.emplace_back(g.data(), g.data());
+  pairs.emplace_back(h.data(), g.data());
+  ASSERT_TRUE(theirs.Compute(pairs, &problem));
+  double largest = 0.0;
+  for (const auto& [a, b] : pairs) {
+    const int sa = problem.ParameterBlockSize(a);
+    const int sb = problem.ParameterBlockSize(b);
+    std::vector<double> m(sa * sb), t(sa * sb);
+    ASSERT_TRUE(mine.GetBlock(a, b, m.data()));
+    ASSERT_TRUE(theirs.GetCovarianceBlock(a, b, t.data()));
+    for (int k = 0; k < sa * sb; ++k) {
+      largest = std::max(largest, std::abs(t[k]));
+      EXPECT_NEAR(m[k], t[k], 1e-9 + 1e-7 * std::abs(t[k]));
+    }
+  }
+  EXPECT_GT(largest, 1e-3);  // the test compares something
+  // Blocks further apart than the band are not on the factor's pattern.
+  double far[9];
+  EXPECT_FALSE(mine.GetBlock(x[0].data(), x[30].data(), far));
 }
 
 }  // namespace

@@ -307,57 +307,7 @@ inline WaistErrors MeasureWaist(const ScenarioOutcome& o,
                            T.topRightCorner<3, 1>());
   };
   double sh = 0, sd = 0, kh = 0, kd = 0;
-  const bool dump = std::getenv("COPLANAR_WAIST_DUMP") != nullptr;
-  const JointTrajectory* other_w =
-      o.truth.truth.Find(leg == "left" ? "right" : "left", "waist");
-  // The truth's own pelvis prior: the foot of the perpendicular from the
-  // true other waist onto the best plane through the leg's true points.
-  Eigen::Vector3d plane_n = Eigen::Vector3d::UnitZ(),
-                  plane_c = Eigen::Vector3d::Zero();
-  {
-    std::vector<Eigen::Vector3d> pts;
-    for (int f = 0; f < o.tracks.num_frames(); ++f)
-      for (int j = 0; j < 3; ++j) pts.push_back(tru[j]->camera[f]);
-    const FittedPlane truth_plane = FitPlane(pts);
-    plane_c = truth_plane.centroid;
-    plane_n = truth_plane.normal;
-  }
   for (int f : frames) {
-    if (dump) {
-      const Eigen::Vector3d ow = other_w->camera[f];
-      const Eigen::Vector3d foot = ow - (ow - plane_c).dot(plane_n) * plane_n;
-      const Eigen::Vector3d perr = foot - tru[0]->camera[f];
-      const Eigen::Vector3d th =
-          (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
-      const Eigen::Vector3d tg = plane_n.cross(th).normalized();
-      std::printf(
-          "PRIOR %s f%3d truth-prior err along-thigh %6.1f tangential %6.1f "
-          "mm\n",
-          leg.c_str(), f, 1000 * perr.dot(th), 1000 * perr.dot(tg));
-    }
-    if (dump) {
-      const Eigen::Vector3d err =
-          aligned(est[0]->camera[f]) - tru[0]->camera[f];
-      // Pelvis frame of the truth: across = far hip - near hip.
-      const Eigen::Vector3d thigh =
-          (tru[0]->camera[f] - tru[1]->camera[f]).normalized();
-      const Eigen::Vector3d across = (tru[0]->camera[f] - other_w->camera[f]);
-      const Eigen::Vector3d n = across.normalized();
-      const Eigen::Vector3d tang = n.cross(thigh).normalized();
-      std::printf(
-          "DUMP %s f%3d seen %d/%d/%d err along-thigh %6.1f tangential %6.1f "
-          "normal %6.1f mm; knee err %6.2f truth knee %5.1f\n",
-          leg.c_str(), f, trk[0]->status[f] == MarkerStatus::kDetected,
-          trk[1]->status[f] == MarkerStatus::kDetected,
-          trk[2]->status[f] == MarkerStatus::kDetected, 1000 * err.dot(thigh),
-          1000 * err.dot(tang), 1000 * err.dot(n),
-          KneeFlexionDeg(est[0]->camera[f], est[1]->camera[f],
-                         est[2]->camera[f]) -
-              KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
-                             tru[2]->camera[f]),
-          KneeFlexionDeg(tru[0]->camera[f], tru[1]->camera[f],
-                         tru[2]->camera[f]));
-    }
     const double d =
         1000.0 * (aligned(est[0]->camera[f]) - tru[0]->camera[f]).norm();
     const bool seen = trk[0]->status[f] == MarkerStatus::kDetected;
