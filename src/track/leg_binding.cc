@@ -307,6 +307,93 @@ void MarkerTracker::Impl::Backfill(int leg_index, int j, const Blob& blob) {
   }
 }
 
+bool MarkerTracker::Impl::LostJointCost(int leg_index, int j, const Blob& blob,
+                                        const Detection& d,
+                                        const std::vector<Vec2>& pos,
+                                        const std::vector<bool>& have,
+                                        const std::vector<bool>& measured,
+                                        const std::vector<Detection>& all,
+                                        double* cost) const {
+  const Leg& leg = legs[leg_index];
+  const Slot& s = leg.slots[j];
+  const int n = static_cast<int>(leg.slots.size());
+  // A lost joint: a blob followed for a few frames, of the size of
+  // the leg's other markers, in vertical order among them, keeping
+  // its link lengths to its neighbours now and in the frames before.
+  // It must have appeared after the joint was last seen and move
+  // (static look-alikes in the scene do not; a marker that stands
+  // still for a while is taken once it moves, with backfill). As at
+  // acquisition, the motion is the chain's: the blob itself must have
+  // moved kReacquireMotionMin of the chain length since it appeared
+  // (a knee in stance moves slowly), and it or one of the leg's
+  // joints measured now and then kReacquireMotion.
+  // At the end of the stream (Finish) a joint back in the last frames
+  // cannot wait for more: one frame will do, its links held tighter.
+  const bool short_history = blob.hits < options.confirm_frames;
+  if (short_history && !finishing) return false;
+  if (blob.birth_frame < s.last_seen) return false;
+  const double chain = ChainLength(leg);
+  if (chain > 0 && !short_history &&
+      (blob.moved < kReacquireMotionMin * chain ||
+       std::max(blob.moved,
+                LegMotionSince(leg_index, blob.birth_frame, measured, all)) <
+           kReacquireMotion * chain)) {
+    return false;
+  }
+  const double mean_area = MeanArea(leg);
+  if (!(s.area > 0) && mean_area > 0 &&
+      (d.area_px > kNewJointAreaRatio * mean_area ||
+       d.area_px < mean_area / kNewJointAreaRatio)) {
+    return false;
+  }
+  bool ok = true;
+  int constraints = 0;
+  const double scale = MeanRadius(leg);
+  *cost = 1.0;
+  for (int k = 0; k < n && ok; ++k) {
+    if (k == j || !have[k]) continue;
+    // Image height orders it only against the leg's top joint (the
+    // thigh hangs from the waist); the joints below may pass each
+    // other (an ankle above its knee in running swing): which joint
+    // the blob is, is told by the lengths of its links, now and in
+    // the frames before (RigidHistory), not by its height.
+    if (k == 0 || j == 0) {
+      ok = k < j ? pos[k].y() < d.pixel.y() : pos[k].y() > d.pixel.y();
+    }
+    double expected = 0;
+    bool all_known = true;
+    for (int m = std::min(j, k); m < std::max(j, k); ++m) {
+      all_known = all_known && leg.link[m] > 0;
+      expected += leg.link[m];
+    }
+    if (!ok || !all_known) continue;
+    const double length = (d.pixel - pos[k]).norm();
+    if (std::abs(j - k) == 1) {
+      // The link may have turned and the walker moved since the joint
+      // was last seen: its length must lie in the range the link was
+      // seen at (relative to the markers' size, i.e. depth).
+      const int link = std::min(j, k);
+      ok = LinkFits(leg, link, length, scale,
+                    options.link_tolerance *
+                        (short_history ? kRigidToleranceFraction : 1.0));
+      *cost += std::abs(length - leg.link[link]) / leg.link[link] /
+               options.link_tolerance;
+      ++constraints;
+    } else {
+      double longest = 0;
+      for (int m = std::min(j, k); m < std::max(j, k); ++m) {
+        double lo, hi;
+        LinkRange(leg, m, scale, &lo, &hi);
+        longest += hi;
+      }
+      ok = length <= longest * (1 + options.link_tolerance) &&
+           length >= kMinSkipLinkFraction * expected;
+    }
+  }
+  if (!ok || constraints == 0) return false;
+  return RigidHistory(leg_index, blob, j, short_history ? blob.hits - 1 : 2);
+}
+
 void MarkerTracker::Impl::Rebind(int leg_index, std::vector<Detection>& all) {
   Leg& leg = legs[leg_index];
   const int n = static_cast<int>(leg.slots.size());
@@ -358,85 +445,9 @@ void MarkerTracker::Impl::Rebind(int leg_index, std::vector<Detection>& all) {
           continue;
         }
         cost = dist / gate;
-      } else {
-        // A lost joint: a blob followed for a few frames, of the size of
-        // the leg's other markers, in vertical order among them, keeping
-        // its link lengths to its neighbours now and in the frames before.
-        // It must have appeared after the joint was last seen and move
-        // (static look-alikes in the scene do not; a marker that stands
-        // still for a while is taken once it moves, with backfill). As at
-        // acquisition, the motion is the chain's: the blob itself must have
-        // moved kReacquireMotionMin of the chain length since it appeared
-        // (a knee in stance moves slowly), and it or one of the leg's
-        // joints measured now and then kReacquireMotion.
-        // At the end of the stream (Finish) a joint back in the last frames
-        // cannot wait for more: one frame will do, its links held tighter.
-        const bool short_history = blob.hits < options.confirm_frames;
-        if (short_history && !finishing) continue;
-        if (blob.birth_frame < s.last_seen) continue;
-        const double chain = ChainLength(leg);
-        if (chain > 0 && !short_history &&
-            (blob.moved < kReacquireMotionMin * chain ||
-             std::max(blob.moved, LegMotionSince(leg_index, blob.birth_frame,
-                                                 measured, all)) <
-                 kReacquireMotion * chain)) {
-          continue;
-        }
-        const double mean_area = MeanArea(leg);
-        if (!(s.area > 0) && mean_area > 0 &&
-            (d.area_px > kNewJointAreaRatio * mean_area ||
-             d.area_px < mean_area / kNewJointAreaRatio)) {
-          continue;
-        }
-        bool ok = true;
-        int constraints = 0;
-        const double scale = MeanRadius(leg);
-        cost = 1.0;
-        for (int k = 0; k < n && ok; ++k) {
-          if (k == j || !have[k]) continue;
-          // Image height orders it only against the leg's top joint (the
-          // thigh hangs from the waist); the joints below may pass each
-          // other (an ankle above its knee in running swing): which joint
-          // the blob is, is told by the lengths of its links, now and in
-          // the frames before (RigidHistory), not by its height.
-          if (k == 0 || j == 0) {
-            ok = k < j ? pos[k].y() < d.pixel.y() : pos[k].y() > d.pixel.y();
-          }
-          double expected = 0;
-          bool all_known = true;
-          for (int m = std::min(j, k); m < std::max(j, k); ++m) {
-            all_known = all_known && leg.link[m] > 0;
-            expected += leg.link[m];
-          }
-          if (!ok || !all_known) continue;
-          const double length = (d.pixel - pos[k]).norm();
-          if (std::abs(j - k) == 1) {
-            // The link may have turned and the walker moved since the joint
-            // was last seen: its length must lie in the range the link was
-            // seen at (relative to the markers' size, i.e. depth).
-            const int link = std::min(j, k);
-            ok = LinkFits(leg, link, length, scale,
-                          options.link_tolerance *
-                              (short_history ? kRigidToleranceFraction : 1.0));
-            cost += std::abs(length - leg.link[link]) / leg.link[link] /
-                    options.link_tolerance;
-            ++constraints;
-          } else {
-            double longest = 0;
-            for (int m = std::min(j, k); m < std::max(j, k); ++m) {
-              double lo, hi;
-              LinkRange(leg, m, scale, &lo, &hi);
-              longest += hi;
-            }
-            ok = length <= longest * (1 + options.link_tolerance) &&
-                 length >= kMinSkipLinkFraction * expected;
-          }
-        }
-        if (!ok || constraints == 0) continue;
-        if (!RigidHistory(leg_index, blob, j,
-                          short_history ? blob.hits - 1 : 2)) {
-          continue;
-        }
+      } else if (!LostJointCost(leg_index, j, blob, d, pos, have, measured, all,
+                                &cost)) {
+        continue;
       }
       choices.push_back({cost, j, b});
     }

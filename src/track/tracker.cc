@@ -98,6 +98,135 @@ MarkerTracker::MarkerTracker(const MarkerSet& markers,
 
 MarkerTracker::~MarkerTracker() = default;
 
+void MarkerTracker::Impl::UpdateJoints(
+    int leg_index, const std::vector<Detection>& detections) {
+  Leg& leg = legs[leg_index];
+  const int n = static_cast<int>(leg.slots.size());
+  for (int j = 0; j < n; ++j) {
+    Slot& s = leg.slots[j];
+    TrackedMarker& tm = recent.back().legs[leg_index][j];
+    if (s.det >= 0) {
+      const Detection& d = detections[s.det];
+      if (s.has_pos) {
+        const Vec2 velocity = (d.pixel - s.last) / (s.misses + 1);
+        s.v = options.velocity_gain * velocity +
+              (1 - options.velocity_gain) * s.v;
+      } else {
+        const Blob* blob = FindBlob(leg, s.blob);
+        s.v = blob && blob->has_v ? blob->v : Vec2(0, 0);
+      }
+      s.p = s.last = d.pixel;
+      s.last_seen = frame;
+      // Signs of a cover: partial, or a whole-looking blob whose size,
+      // roundness and outline score as a returning marker's would be
+      // refused (see TrackerOptions::returning_cover_score).
+      s.last_covered =
+          d.partial ||
+          (s.area > 0 && options.returning_cover_score > 0 &&
+           CoverScore(d.area_px, d.circularity, d.edge_deficit_px, s.area,
+                      s.circularity) > options.returning_cover_score);
+      s.has_pos = true;
+      s.misses = 0;
+      // A partly covered marker's area and shape are not its own; its
+      // size follows the walker's (FollowDepth).
+      if (!d.partial) {
+        s.area =
+            s.area > 0 ? Blend(s.area, d.area_px, kSlotAreaMean) : d.area_px;
+        s.circularity = s.circularity > 0 ? Blend(s.circularity, d.circularity,
+                                                  kSlotShapeMean)
+                                          : d.circularity;
+        s.radius = s.radius > 0 ? Blend(s.radius, d.radius_px, kSlotShapeMean)
+                                : d.radius_px;
+        s.area_seen = s.area;
+      }
+      tm.pixel = d.pixel;
+      tm.status = MarkerStatus::kDetected;
+      tm.sd_px = d.sd_px;
+      tm.detection = s.det;
+
+    } else {
+      if (s.has_pos) {
+        ++s.misses;
+        if (s.misses > options.max_predicted_frames) {
+          s.has_pos = false;
+          s.v = Vec2(0, 0);
+        } else {
+          s.p += s.v;
+        }
+      }
+      if (s.has_pos) {
+        tm.pixel = s.p;
+        tm.status = MarkerStatus::kPredicted;
+      } else {
+        tm.pixel = Vec2(NAN, NAN);
+        tm.status = MarkerStatus::kLost;
+      }
+      tm.sd_px = NAN;
+      tm.detection = -1;
+    }
+    tm.radius_px = s.radius;
+  }
+}
+
+void MarkerTracker::Impl::UpdateLinks(
+    Leg& leg, const std::vector<Detection>& detections) {
+  const int n = static_cast<int>(leg.slots.size());
+  for (int k = 0; k + 1 < n; ++k) {
+    const Slot& a = leg.slots[k];
+    const Slot& b = leg.slots[k + 1];
+    leg.link_last[k] = 0.0;
+    if (a.det < 0 || b.det < 0) continue;
+    const double length =
+        (detections[a.det].pixel - detections[b.det].pixel).norm();
+    leg.link_last[k] = length;
+    leg.link[k] = leg.link[k] > 0 && !leg.borrowed[k]
+                      ? Blend(leg.link[k], length, kLinkMean)
+                      : length;
+    leg.borrowed[k] = false;
+    const double radius = MeanRadius(leg);
+    if (radius > 0) {
+      const double q = length / radius;
+      leg.link_lo[k] = leg.link_hi[k] > 0 ? std::min(leg.link_lo[k], q) : q;
+      leg.link_hi[k] = std::max(leg.link_hi[k], q);
+    }
+  }
+}
+
+void MarkerTracker::Impl::FollowDepth(
+    const std::vector<std::vector<double>>& area_before,
+    const std::vector<Detection>& detections) {
+  // The walker's distance changes the size of every marker alike: markers
+  // not seen this frame follow the size change of those seen.
+  double before = 0, after = 0;
+  for (size_t l = 0; l < legs.size(); ++l) {
+    for (size_t j = 0; j < legs[l].slots.size(); ++j) {
+      const Slot& s = legs[l].slots[j];
+      if (s.det >= 0 && !detections[s.det].partial && area_before[l][j] > 0) {
+        before += area_before[l][j];
+        after += s.area;
+      }
+    }
+  }
+  if (before > 0 && after > 0) {
+    const double factor = after / before;
+    depth_rate = Blend(depth_rate, factor, kDepthRateMean);
+    for (Leg& leg : legs) {
+      for (Slot& s : leg.slots) {
+        if ((s.det >= 0 && !detections[s.det].partial) || !(s.area > 0)) {
+          continue;
+        }
+        s.area *= factor;
+        s.radius *= std::sqrt(factor);
+      }
+      // So do the links not measured this frame.
+      for (size_t k = 0; k + 1 < leg.slots.size(); ++k) {
+        if (leg.slots[k].det >= 0 && leg.slots[k + 1].det >= 0) continue;
+        leg.link[k] *= std::sqrt(factor);
+      }
+    }
+  }
+}
+
 const TrackerFrame& MarkerTracker::Update(const std::vector<Detection>& input) {
   Impl& m = *impl_;
   // A copy: a whole-looking blob judged partly covered becomes its circle's
@@ -138,132 +267,19 @@ const TrackerFrame& MarkerTracker::Update(const std::vector<Detection>& input) {
     for (const Slot& s : leg.slots) any = any || s.has_pos || s.det >= 0;
     if (!any) m.Acquire(static_cast<int>(l), detections);
 
-    // Update the joints.
-    const int n = static_cast<int>(leg.slots.size());
-    for (int j = 0; j < n; ++j) {
-      Slot& s = leg.slots[j];
-      TrackedMarker& tm = m.recent.back().legs[l][j];
-      if (s.det >= 0) {
-        const Detection& d = detections[s.det];
-        if (s.has_pos) {
-          const Vec2 velocity = (d.pixel - s.last) / (s.misses + 1);
-          s.v = m.options.velocity_gain * velocity +
-                (1 - m.options.velocity_gain) * s.v;
-        } else {
-          const Blob* blob = m.FindBlob(leg, s.blob);
-          s.v = blob && blob->has_v ? blob->v : Vec2(0, 0);
-        }
-        s.p = s.last = d.pixel;
-        s.last_seen = m.frame;
-        // Signs of a cover: partial, or a whole-looking blob whose size,
-        // roundness and outline score as a returning marker's would be
-        // refused (see TrackerOptions::returning_cover_score).
-        s.last_covered =
-            d.partial ||
-            (s.area > 0 && m.options.returning_cover_score > 0 &&
-             m.CoverScore(d.area_px, d.circularity, d.edge_deficit_px, s.area,
-                          s.circularity) > m.options.returning_cover_score);
-        s.has_pos = true;
-        s.misses = 0;
-        // A partly covered marker's area and shape are not its own; its
-        // size follows the walker's (below).
-        if (!d.partial) {
-          s.area =
-              s.area > 0 ? Blend(s.area, d.area_px, kSlotAreaMean) : d.area_px;
-          s.circularity =
-              s.circularity > 0
-                  ? Blend(s.circularity, d.circularity, kSlotShapeMean)
-                  : d.circularity;
-          s.radius = s.radius > 0 ? Blend(s.radius, d.radius_px, kSlotShapeMean)
-                                  : d.radius_px;
-          s.area_seen = s.area;
-        }
-        tm.pixel = d.pixel;
-        tm.status = MarkerStatus::kDetected;
-        tm.sd_px = d.sd_px;
-        tm.detection = s.det;
-
-      } else {
-        if (s.has_pos) {
-          ++s.misses;
-          if (s.misses > m.options.max_predicted_frames) {
-            s.has_pos = false;
-            s.v = Vec2(0, 0);
-          } else {
-            s.p += s.v;
-          }
-        }
-        if (s.has_pos) {
-          tm.pixel = s.p;
-          tm.status = MarkerStatus::kPredicted;
-        } else {
-          tm.pixel = Vec2(NAN, NAN);
-          tm.status = MarkerStatus::kLost;
-        }
-        tm.sd_px = NAN;
-        tm.detection = -1;
-      }
-      tm.radius_px = s.radius;
-    }
-    for (int k = 0; k + 1 < n; ++k) {
-      const Slot& a = leg.slots[k];
-      const Slot& b = leg.slots[k + 1];
-      leg.link_last[k] = 0.0;
-      if (a.det < 0 || b.det < 0) continue;
-      const double length =
-          (detections[a.det].pixel - detections[b.det].pixel).norm();
-      leg.link_last[k] = length;
-      leg.link[k] = leg.link[k] > 0 && !leg.borrowed[k]
-                        ? Blend(leg.link[k], length, kLinkMean)
-                        : length;
-      leg.borrowed[k] = false;
-      const double radius = m.MeanRadius(leg);
-      if (radius > 0) {
-        const double q = length / radius;
-        leg.link_lo[k] = leg.link_hi[k] > 0 ? std::min(leg.link_lo[k], q) : q;
-        leg.link_hi[k] = std::max(leg.link_hi[k], q);
-      }
-    }
+    m.UpdateJoints(static_cast<int>(l), detections);
+    m.UpdateLinks(leg, detections);
     m.UpdateBorrowed(static_cast<int>(l));
     // Clutter: blobs beside a leg whose every marker is measured.
     int measured = 0;
     for (const Slot& s : leg.slots) measured += s.det >= 0;
-    if (measured == n) {
+    if (measured == static_cast<int>(leg.slots.size())) {
       for (Blob& blob : leg.blobs) {
         if (blob.det >= 0 && blob.slot < 0) blob.clutter = true;
       }
     }
   }
-  // The walker's distance changes the size of every marker alike: markers
-  // not seen this frame follow the size change of those seen.
-  double before = 0, after = 0;
-  for (size_t l = 0; l < m.legs.size(); ++l) {
-    for (size_t j = 0; j < m.legs[l].slots.size(); ++j) {
-      const Slot& s = m.legs[l].slots[j];
-      if (s.det >= 0 && !detections[s.det].partial && area_before[l][j] > 0) {
-        before += area_before[l][j];
-        after += s.area;
-      }
-    }
-  }
-  if (before > 0 && after > 0) {
-    const double factor = after / before;
-    m.depth_rate = Blend(m.depth_rate, factor, kDepthRateMean);
-    for (Leg& leg : m.legs) {
-      for (Slot& s : leg.slots) {
-        if ((s.det >= 0 && !detections[s.det].partial) || !(s.area > 0)) {
-          continue;
-        }
-        s.area *= factor;
-        s.radius *= std::sqrt(factor);
-      }
-      // So do the links not measured this frame.
-      for (size_t k = 0; k + 1 < leg.slots.size(); ++k) {
-        if (leg.slots[k].det >= 0 && leg.slots[k + 1].det >= 0) continue;
-        leg.link[k] *= std::sqrt(factor);
-      }
-    }
-  }
+  m.FollowDepth(area_before, detections);
   m.last_detections = std::move(detections);
   return m.recent.back();
 }

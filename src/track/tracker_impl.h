@@ -323,6 +323,16 @@ struct MarkerTracker::Impl {
   // within kReacquirePartialRadiusTolerance.
   bool MeasurementOk(const Leg& leg, const Slot& s, Detection& d) const;
   void Rebind(int leg_index, std::vector<Detection>& all);
+  // Whether lost joint j may take `blob` (detection d) and at what *cost:
+  // followed for a few frames and moving, of the leg's markers' size, in
+  // order below the leg's top joint, keeping its links' lengths to the
+  // joints placed now (pos, have; measured: with a detection) and in the
+  // frames before.
+  bool LostJointCost(int leg_index, int j, const Blob& blob, const Detection& d,
+                     const std::vector<Vec2>& pos,
+                     const std::vector<bool>& have,
+                     const std::vector<bool>& measured,
+                     const std::vector<Detection>& all, double* cost) const;
   // Whether the earlier measurements of `blob` kept the lengths of joint
   // j's links to the neighbours detected in those frames (a rigid leg),
   // over at least `frames` earlier frames.
@@ -351,6 +361,14 @@ struct MarkerTracker::Impl {
     return n ? sum / n : 0;
   }
   void Acquire(int leg_index, const std::vector<Detection>& all);
+  // Update()'s steps after binding: each joint's position, velocity and
+  // running size from its accepted detection, or its prediction; the
+  // links' running lengths and ranges from the joints measured; and (all
+  // legs) the size change of the markers not seen, from those seen.
+  void UpdateJoints(int leg_index, const std::vector<Detection>& detections);
+  void UpdateLinks(Leg& leg, const std::vector<Detection>& detections);
+  void FollowDepth(const std::vector<std::vector<double>>& area_before,
+                   const std::vector<Detection>& detections);
   bool LinksOk(const Leg& leg, const std::vector<Vec2>& pos,
                const std::vector<bool>& have, int j, double tolerance,
                bool range) const;
