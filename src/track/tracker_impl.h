@@ -361,6 +361,23 @@ struct MarkerTracker::Impl {
     return n ? sum / n : 0;
   }
   void Acquire(int leg_index, const std::vector<Detection>& all);
+  // Acquire()'s reference: another leg already tracked (known links, >= 2
+  // markers in place) gives a chain its scale and each joint's height
+  // (y, NaN where not placed); leg = nullptr when there is none.
+  struct RefLeg {
+    const Leg* leg = nullptr;
+    std::vector<double> y;
+    double chain = 0;  // its chain length, pixels
+  };
+  RefLeg ReferenceLeg(int leg_index) const;
+  // Whether blobs `members` (top to bottom in the chain) as joints `slots`
+  // of `leg` look like a leg: alike markers, plausible links and bends,
+  // moving, rigid over the frames before, and beside `ref` where there is
+  // one; *score (lower is better) when they do.
+  bool ChainScore(const Leg& leg, const std::vector<const Blob*>& members,
+                  const std::vector<int>& slots,
+                  const std::vector<Detection>& all, const RefLeg& ref,
+                  double* score) const;
   // Update()'s steps after binding: each joint's position, velocity and
   // running size from its accepted detection, or its prediction; the
   // links' running lengths and ranges from the joints measured; and (all
