@@ -127,10 +127,19 @@ void AddClipModelFlags(ArgParser* parser, ClipModelOptions* o) {
                  "the flexion axis");
   COPLANAR_FIELD(f, o, pelvis_sd, "THIGHS",
                  "clip model: sd of the far hip from the pelvis line");
+  COPLANAR_FIELD(f, o, pelvis_width, "THIGHS",
+                 "clip model: the hips' distance along the planes' normals");
+  COPLANAR_FIELD(f, o, pelvis_width_sd, "THIGHS",
+                 "clip model: sd of the hips' distance");
+  COPLANAR_FIELD(f, o, shank_to_thigh, "RATIO",
+                 "clip model: the shank's length over the thigh's");
+  COPLANAR_FIELD(f, o, shank_to_thigh_sd, "RATIO",
+                 "clip model: sd of the shank's length over the thigh's");
   COPLANAR_FIELD(f, o, link_length_sd, "THIGHS",
                  "clip model: sd of a frame's link length (skin motion)");
   COPLANAR_FIELD(f, o, leg_length_sd, "FRACTION",
-                 "clip model: relative sd of the two thighs' difference");
+                 "clip model: relative sd of the two legs' thighs' (and "
+                 "shanks') difference");
   COPLANAR_FIELD(f, o, max_point_sd_thigh, "THIGHS",
                  "clip model: a point with a larger sd across its ray is "
                  "missing");

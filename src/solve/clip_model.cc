@@ -190,6 +190,10 @@ void ClipModelOptions::Check() const {
   positive("offset_sd", offset_sd);
   positive("knee_marker_offset_sd", knee_marker_offset_sd);
   positive("pelvis_sd", pelvis_sd);
+  positive("pelvis_width", pelvis_width);
+  positive("pelvis_width_sd", pelvis_width_sd);
+  positive("shank_to_thigh", shank_to_thigh);
+  positive("shank_to_thigh_sd", shank_to_thigh_sd);
   positive("leg_length_sd", leg_length_sd);
   positive("link_length_sd", link_length_sd);
   positive("max_point_sd_thigh", max_point_sd_thigh);
@@ -294,6 +298,11 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
             new clip::OffsetPrior(options.offset_sd * thigh)),
         nullptr, leg->clip.data());
     problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::LinkRatio, 1, kClipSize>(
+            new clip::LinkRatio(options.shank_to_thigh,
+                                options.shank_to_thigh_sd)),
+        nullptr, leg->clip.data());
+    problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, kClipSize>(
             new clip::KneeMarkerPrior(options.knee_marker_offset_sd * thigh)),
         nullptr, leg->clip.data());
@@ -317,6 +326,12 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
     }
     if (!widths.empty()) {
       pelvis_width.push_back(Median(widths));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::PelvisWidth, 1, 1>(
+              new clip::PelvisWidth(pelvis_width[0] < 0.0 ? -1.0 : 1.0,
+                                    options.pelvis_width * thigh,
+                                    options.pelvis_width_sd * thigh)),
+          nullptr, pelvis_width.data());
       for (int r = std::max(a.first, b.first); r <= std::min(a.last, b.last);
            ++r) {
         problem.AddResidualBlock(
@@ -327,9 +342,9 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
       }
     }
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<clip::EqualThighs, 1, kClipSize,
+        new ceres::AutoDiffCostFunction<clip::EqualLinks, 2, kClipSize,
                                         kClipSize>(
-            new clip::EqualThighs(options.leg_length_sd * thigh)),
+            new clip::EqualLinks(options.leg_length_sd * thigh)),
         nullptr, a.clip.data(), b.clip.data());
   }
   {

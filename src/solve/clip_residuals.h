@@ -245,15 +245,44 @@ struct Pelvis {
   double sd;  // output units
 };
 
-// The two legs' thighs equally long (relative sd).
-struct EqualThighs {
-  explicit EqualThighs(double sd) : sd(sd) {}
+// The two legs' links equally long: thighs and shanks, each in its sd.
+struct EqualLinks {
+  explicit EqualLinks(double sd) : sd(sd) {}
   template <typename T>
   bool operator()(const T* c0, const T* c1, T* residual) const {
     residual[0] = (c0[0] - c1[0]) / sd;
+    residual[1] = (c0[1] - c1[1]) / sd;
     return true;
   }
   double sd;  // output units
+};
+
+// The pelvis width (from the first leg's hip to the second's along the
+// planes' mean normal; its sign says which leg is nearer the camera) near
+// an anthropometric width.
+struct PelvisWidth {
+  PelvisWidth(double sign, double width, double sd)
+      : sign(sign), width(width), sd(sd) {}
+  template <typename T>
+  bool operator()(const T* w, T* residual) const {
+    residual[0] = (sign * w[0] - width) / sd;
+    return true;
+  }
+  double sign;   // +1 or -1
+  double width;  // output units
+  double sd;     // output units
+};
+
+// The shank's length over the thigh's near an anthropometric ratio.
+struct LinkRatio {
+  LinkRatio(double ratio, double sd) : ratio(ratio), sd(sd) {}
+  template <typename T>
+  bool operator()(const T* clip, T* residual) const {
+    residual[0] = (clip[1] / clip[0] - ratio) / sd;
+    return true;
+  }
+  double ratio;  // shank / thigh
+  double sd;     // of the ratio
 };
 
 // The unit of the clip (monocular: only the scale's product with depth is

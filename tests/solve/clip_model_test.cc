@@ -236,10 +236,16 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
         ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, clip::kClipSize>(
             new clip::KneeMarkerPrior(0.02)),
         {c0}, "knee marker offset");
-    check(ceres::AutoDiffCostFunction<clip::EqualThighs, 1, clip::kClipSize,
+    check(ceres::AutoDiffCostFunction<clip::EqualLinks, 2, clip::kClipSize,
                                       clip::kClipSize>(
-              new clip::EqualThighs(0.01)),
-          {c0, c1}, "equal thighs");
+              new clip::EqualLinks(0.01)),
+          {c0, c1}, "equal links");
+    check(ceres::AutoDiffCostFunction<clip::PelvisWidth, 1, 1>(
+              new clip::PelvisWidth(-1.0, 0.3, 0.1)),
+          {width}, "pelvis width");
+    check(ceres::AutoDiffCostFunction<clip::LinkRatio, 1, clip::kClipSize>(
+              new clip::LinkRatio(1.0, 0.1)),
+          {c0}, "link ratio");
   }
 }
 
@@ -567,6 +573,58 @@ TEST(ClipModel, BandedCovarianceMatchesCeres) {
   // Blocks further apart than the band are not on the factor's pattern.
   double far[9];
   EXPECT_FALSE(mine.GetBlock(x[0].data(), x[30].data(), far));
+}
+
+}  // namespace
+}  // namespace coplanar
+
+namespace coplanar {
+namespace {
+
+// A treadmill walk (no walk across the image to vary the view), the far
+// leg's waist hidden: without the pelvis width and the legs' equal shanks
+// that leg has no depth of its own, and the fit moved it towards the
+// camera (at 300 iterations its shank 0.05 thigh lengths, 0.23 from the
+// camera). Its shank stays its true length and its knee at the truth's
+// depth relative to the near knee.
+TEST(ClipModel, TreadmillFarLegKeepsItsDepth) {
+  Scenario s = WithModel(testing::DefaultClip());
+  s.synth.gait.speed_m_s = 0.0;
+  s.solve.clip.max_iterations = 300;
+  const ScenarioOutcome o = RunScenario(s);
+  ASSERT_TRUE(o.result.clip.fitted);
+  auto median_length = [](const Trajectories3D& t, const std::string& leg,
+                          const char* a, const char* b) {
+    const JointTrajectory* p = t.Find(leg, a);
+    const JointTrajectory* q = t.Find(leg, b);
+    std::vector<double> lengths;
+    for (size_t f = 0; f < p->camera.size(); ++f) {
+      const double d = (p->camera[f] - q->camera[f]).norm();
+      if (std::isfinite(d)) lengths.push_back(d);
+    }
+    return MedianOf(lengths);
+  };
+  auto median_depth = [](const Trajectories3D& t, const std::string& leg) {
+    std::vector<double> z;
+    for (const Eigen::Vector3d& p : t.Find(leg, "knee")->camera) {
+      if (p.allFinite()) z.push_back(p.z());
+    }
+    return MedianOf(z);
+  };
+  const Trajectories3D& e = o.result.trajectories;
+  const Trajectories3D& t = o.truth.truth;
+  const double shank = median_length(e, "left", "knee", "ankle") /
+                       median_length(e, "left", "waist", "knee");
+  const double true_shank = median_length(t, "left", "knee", "ankle") /
+                            median_length(t, "left", "waist", "knee");
+  const double depth = median_depth(e, "left") / median_depth(e, "right");
+  const double true_depth = median_depth(t, "left") / median_depth(t, "right");
+  std::printf(
+      "far shank/thigh %.3f (truth %.3f), far/near knee depth %.3f "
+      "(truth %.3f)\n",
+      shank, true_shank, depth, true_depth);
+  EXPECT_NEAR(shank / true_shank, 1.0, 0.15);
+  EXPECT_NEAR(depth / true_depth, 1.0, 0.05);
 }
 
 }  // namespace

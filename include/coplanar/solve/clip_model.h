@@ -80,11 +80,26 @@ struct ClipModelOptions {
   // 0.05 the recorded walk's far knee was bent to meet a hip held in the
   // wrong place (45 deg: 4.25 -> 2.35 deg knee RMSE with 0.1).
   double pelvis_sd = 0.1;
+  // The distance between the legs' hips along the planes' normals
+  // (between the waist markers' planes: hip joint centres 0.4, trochanters
+  // 0.8 thigh lengths apart), thigh lengths, > 0, and its sd, > 0.
+  // Without it (and the equal shanks) a leg whose waist is hidden has no
+  // depth of its own: its shank's length and its distance from the camera
+  // trade freely (on the treadmill bench the fit moved such a leg to 0.15
+  // thigh lengths from the camera, its shank to 0.03).
+  double pelvis_width = 0.6;
+  double pelvis_width_sd = 0.3;
+  // The shank's length (knee to ankle) over the thigh's (hip to knee) and
+  // its sd, > 0: 0.246 and 0.245 of the body's height in Winter's
+  // anthropometry, 0.98 in synth; across adults within about 10 %.
+  double shank_to_thigh = 1.0;
+  double shank_to_thigh_sd = 0.1;
   // A frame's marker-to-marker link length from the clip's (skin markers
   // slide over the bone: soft-tissue artefact of 1-3 cm at the thigh),
   // thigh lengths, > 0.
   double link_length_sd = 0.02;
-  // The two thighs equally long, relative sd, > 0.
+  // The two legs' thighs, and their shanks, equally long, relative sd,
+  // > 0.
   double leg_length_sd = 0.03;
   // A point whose sd across its ray (the part of its covariance the image
   // would fix) is larger than this is reported missing, thigh lengths,
