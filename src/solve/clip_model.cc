@@ -10,10 +10,13 @@
 #include "clip_state.h"
 #include "coplanar/core/error.h"
 #include "coplanar/solve/solver.h"
+#include "median.h"
 
 namespace coplanar {
 
 namespace {
+
+using solve::Median;
 
 using clip::kClipSize;
 using clip::kFrameSize;
@@ -26,12 +29,6 @@ template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
   ThrowBadOption("ClipModelOptions." + field, value, rule);
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // Per-frame values known at some frames (NaN elsewhere): linear

@@ -15,11 +15,14 @@
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
 #include "coplanar/core/progress.h"
+#include "median.h"
 #include "random.h"
 
 namespace coplanar {
 
 namespace {
+
+using solve::Median;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -1019,12 +1022,6 @@ class ChainSolver {
                       MixSeed(seed_, static_cast<uint64_t>(first)), distinct);
   }
 
-  static double Median(std::vector<double> v) {
-    if (v.empty()) return NAN;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  }
-
   double reference_thigh_ = 0.0;  // the targets' leg's thigh, output units
   const Camera& camera_;
   const SolveOptions& options_;
@@ -1249,12 +1246,6 @@ bool ChainPoint(const ChainSolver& solver, const Camera& camera,
   *source = status == MarkerStatus::kDetected ? PointSource::kMeasured
                                               : PointSource::kModel;
   return true;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace
