@@ -4,103 +4,156 @@
 
 namespace coplanar::solver_internal {
 
-double ChainSolver::Fit(int first, int last, int grow_from) {
-  const ChainRays rays = Rays(first, last);
-  const ChainPixels pixels = Pixels(first, last);
-  FitState state;
-  std::vector<Candidate> starts;
-  if (grow_from < 0) {
-    state.genetic = Search(rays, first);
-    const int genes = NumPlaneUnknowns(options_.constraint);
-    auto plane_of = [&](const std::vector<double>& g) {
-      Plane p;
-      if (genes >= 1 && g.size() >= 1) p.nx = g[0];
-      if (genes >= 2 && g.size() >= 2) p.ny = g[1];
-      return p;
-    };
-    std::vector<Plane> seeds;
-    auto add_seed = [&](const Plane& p) {
-      for (const Plane& q : seeds) {
-        if (AngleBetweenDeg(p, q) < 1.0) return;
-      }
-      seeds.push_back(p);
-    };
-    const bool searched = std::isfinite(state.genetic.best_cost);
-    if (searched) {
-      const Plane best = plane_of(state.genetic.best);
-      add_seed(best);
-      if (genes > 0) add_seed(best.Mirror());
-      if (!state.genetic.second.empty()) {
-        add_seed(plane_of(state.genetic.second));
-      }
+namespace {
+
+// A middle joint h hidden between two anchored ones: where the circles of
+// its links' lengths about joints h-1 and h+1 meet, the one nearer the
+// angle target of link h-1 (or, without one, the one bent like the clip's
+// usual bend); sets the angles of links h-1 and h.
+void HiddenJointAngles(const std::vector<Eigen::Vector2d>& pos,
+                       const std::vector<double>& L, int h,
+                       const double* target, const std::vector<double>& bend,
+                       double* angle) {
+  // Two circles: the hidden joint h from joints h-1 and h+1.
+  const Eigen::Vector2d a = pos[h - 1], b = pos[h + 1];
+  const double d = (b - a).norm();
+  const Eigen::Vector2d u =
+      d > 0 ? Eigen::Vector2d((b - a) / d) : Eigen::Vector2d(1.0, 0.0);
+  const double l1 = L[h - 1], l2 = L[h];
+  const double along = d > 0 ? (l1 * l1 - l2 * l2 + d * d) / (2 * d) : 0;
+  const double h2 = l1 * l1 - along * along;
+  const Eigen::Vector2d perp(-u.y(), u.x());
+  Eigen::Vector2d joint[2];
+  const double off = h2 > 0 ? std::sqrt(h2) : 0.0;
+  const double base = h2 > 0 ? along : l1;
+  joint[0] = a + base * u + off * perp;
+  joint[1] = a + base * u - off * perp;
+  int pick = 0;
+  if (std::isfinite(target[h - 1])) {
+    double e[2];
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d v = joint[k] - a;
+      e[k] = std::abs(WrapPi(std::atan2(v.y(), v.x()) - target[h - 1]));
     }
-    if (genes == 2) {
-      for (const Eigen::Vector3d& n : SeedNormals(first, last)) {
-        const Plane p = Plane::FromNormal(n);
-        add_seed(p);
-        add_seed(p.Mirror());
-      }
-    }
-    // Continuity: the planes of the window before this one.
-    const FitState* previous = nullptr;
-    int previous_last = -1;
-    for (const auto& [span, fit] : fits_) {
-      if (span.first < first && span.second > previous_last) {
-        previous = &fit;
-        previous_last = span.second;
-      }
-    }
-    if (previous && genes > 0) {
-      for (const Candidate& c : previous->candidates) add_seed(c.model.plane);
-    }
-    if (seeds.empty()) seeds.push_back(Plane{});
-    std::vector<int> rows(rows_.begin() + first, rows_.begin() + last + 1);
-    for (const Plane& p : seeds) {
-      Candidate c;
-      const double scale = InitialScale(rows, p);
-      if (BuildModel(rows, p, scale, nullptr, &c.model, &c.priors)) {
-        starts.push_back(std::move(c));
-      }
-    }
+    pick = e[1] < e[0] ? 1 : 0;
   } else {
-    const auto it = fits_.find({first, grow_from});
-    if (it == fits_.end()) return kInf;
-    state.genetic = it->second.genetic;
-    std::vector<int> added(rows_.begin() + grow_from + 1,
-                           rows_.begin() + last + 1);
-    for (const Candidate& old : it->second.candidates) {
-      Candidate c;
-      ChainPriors extra_priors;
-      ChainModel extra;
-      if (!BuildModel(added, old.model.plane, old.model.reference_scale,
-                      &old.model.lengths, &extra, &extra_priors)) {
-        continue;
-      }
-      c.model = old.model;
-      c.model.origin.insert(c.model.origin.end(), extra.origin.begin(),
-                            extra.origin.end());
-      c.model.angles.insert(c.model.angles.end(), extra.angles.begin(),
-                            extra.angles.end());
-      c.priors = old.priors;
-      c.priors.first_joint_target.insert(
-          c.priors.first_joint_target.end(),
-          extra_priors.first_joint_target.begin(),
-          extra_priors.first_joint_target.end());
-      c.priors.first_joint_axis.insert(c.priors.first_joint_axis.end(),
-                                       extra_priors.first_joint_axis.begin(),
-                                       extra_priors.first_joint_axis.end());
-      c.priors.angle_target.insert(c.priors.angle_target.end(),
-                                   extra_priors.angle_target.begin(),
-                                   extra_priors.angle_target.end());
-      c.priors.angle_target_sd.insert(c.priors.angle_target_sd.end(),
-                                      extra_priors.angle_target_sd.begin(),
-                                      extra_priors.angle_target_sd.end());
+    double bk[2];
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d v0 = joint[k] - a, v1 = b - joint[k];
+      bk[k] = WrapPi(std::atan2(v1.y(), v1.x()) - std::atan2(v0.y(), v0.x()));
+    }
+    pick = (bk[1] * bend[h - 1] > bk[0] * bend[h - 1]) ? 1 : 0;
+  }
+  const Eigen::Vector2d v0 = joint[pick] - a, v1 = b - joint[pick];
+  angle[h - 1] = std::atan2(v0.y(), v0.x());
+  angle[h] = std::atan2(v1.y(), v1.x());
+}
+
+}  // namespace
+
+std::vector<Candidate> ChainSolver::SearchStarts(
+    int first, int last, const ChainRays& rays, GeneticSummary* genetic) const {
+  std::vector<Candidate> starts;
+  *genetic = Search(rays, first);
+  const int genes = NumPlaneUnknowns(options_.constraint);
+  auto plane_of = [&](const std::vector<double>& g) {
+    Plane p;
+    if (genes >= 1 && g.size() >= 1) p.nx = g[0];
+    if (genes >= 2 && g.size() >= 2) p.ny = g[1];
+    return p;
+  };
+  std::vector<Plane> seeds;
+  auto add_seed = [&](const Plane& p) {
+    for (const Plane& q : seeds) {
+      if (AngleBetweenDeg(p, q) < 1.0) return;
+    }
+    seeds.push_back(p);
+  };
+  const bool searched = std::isfinite(genetic->best_cost);
+  if (searched) {
+    const Plane best = plane_of(genetic->best);
+    add_seed(best);
+    if (genes > 0) add_seed(best.Mirror());
+    if (!genetic->second.empty()) {
+      add_seed(plane_of(genetic->second));
+    }
+  }
+  if (genes == 2) {
+    for (const Eigen::Vector3d& n : SeedNormals(first, last)) {
+      const Plane p = Plane::FromNormal(n);
+      add_seed(p);
+      add_seed(p.Mirror());
+    }
+  }
+  // Continuity: the planes of the window before this one.
+  const FitState* previous = nullptr;
+  int previous_last = -1;
+  for (const auto& [span, fit] : fits_) {
+    if (span.first < first && span.second > previous_last) {
+      previous = &fit;
+      previous_last = span.second;
+    }
+  }
+  if (previous && genes > 0) {
+    for (const Candidate& c : previous->candidates) add_seed(c.model.plane);
+  }
+  if (seeds.empty()) seeds.push_back(Plane{});
+  std::vector<int> rows(rows_.begin() + first, rows_.begin() + last + 1);
+  for (const Plane& p : seeds) {
+    Candidate c;
+    const double scale = InitialScale(rows, p);
+    if (BuildModel(rows, p, scale, nullptr, &c.model, &c.priors)) {
       starts.push_back(std::move(c));
     }
   }
+  return starts;
+}
+
+bool ChainSolver::GrowStarts(int first, int last, int grow_from,
+                             GeneticSummary* genetic,
+                             std::vector<Candidate>* starts) const {
+  const auto it = fits_.find({first, grow_from});
+  if (it == fits_.end()) return false;
+  *genetic = it->second.genetic;
+  std::vector<int> added(rows_.begin() + grow_from + 1,
+                         rows_.begin() + last + 1);
+  for (const Candidate& old : it->second.candidates) {
+    Candidate c;
+    ChainPriors extra_priors;
+    ChainModel extra;
+    if (!BuildModel(added, old.model.plane, old.model.reference_scale,
+                    &old.model.lengths, &extra, &extra_priors)) {
+      continue;
+    }
+    c.model = old.model;
+    c.model.origin.insert(c.model.origin.end(), extra.origin.begin(),
+                          extra.origin.end());
+    c.model.angles.insert(c.model.angles.end(), extra.angles.begin(),
+                          extra.angles.end());
+    c.priors = old.priors;
+    c.priors.first_joint_target.insert(c.priors.first_joint_target.end(),
+                                       extra_priors.first_joint_target.begin(),
+                                       extra_priors.first_joint_target.end());
+    c.priors.first_joint_axis.insert(c.priors.first_joint_axis.end(),
+                                     extra_priors.first_joint_axis.begin(),
+                                     extra_priors.first_joint_axis.end());
+    c.priors.angle_target.insert(c.priors.angle_target.end(),
+                                 extra_priors.angle_target.begin(),
+                                 extra_priors.angle_target.end());
+    c.priors.angle_target_sd.insert(c.priors.angle_target_sd.end(),
+                                    extra_priors.angle_target_sd.begin(),
+                                    extra_priors.angle_target_sd.end());
+    starts->push_back(std::move(c));
+  }
+  return true;
+}
+
+std::vector<Candidate> ChainSolver::RefineStarts(
+    int first, int last, const ChainPixels& pixels,
+    std::vector<Candidate>* starts) const {
   std::vector<Candidate> refined;
   std::vector<int> window_rows(rows_.begin() + first, rows_.begin() + last + 1);
-  for (Candidate& c : starts) {
+  for (Candidate& c : *starts) {
     c.refine = RefineChain(pixels, camera_, options_.constraint,
                            options_.refine, &c.model, &c.priors);
     // Angles filled by interpolation: again from the refined angles of
@@ -116,14 +169,28 @@ double ChainSolver::Fit(int first, int last, int grow_from) {
   std::stable_sort(
       refined.begin(), refined.end(),
       [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  std::vector<Candidate> kept;
   for (Candidate& c : refined) {
-    if (state.candidates.empty() ||
-        (state.candidates.size() == 1 &&
-         AngleBetweenDeg(c.model.plane, state.candidates[0].model.plane) >
-             options_.distinct_min_angle_deg)) {
-      state.candidates.push_back(std::move(c));
+    if (kept.empty() || (kept.size() == 1 &&
+                         AngleBetweenDeg(c.model.plane, kept[0].model.plane) >
+                             options_.distinct_min_angle_deg)) {
+      kept.push_back(std::move(c));
     }
   }
+  return kept;
+}
+
+double ChainSolver::Fit(int first, int last, int grow_from) {
+  const ChainRays rays = Rays(first, last);
+  const ChainPixels pixels = Pixels(first, last);
+  FitState state;
+  std::vector<Candidate> starts;
+  if (grow_from < 0) {
+    starts = SearchStarts(first, last, rays, &state.genetic);
+  } else if (!GrowStarts(first, last, grow_from, &state.genetic, &starts)) {
+    return kInf;
+  }
+  state.candidates = RefineStarts(first, last, pixels, &starts);
   const double error =
       state.candidates.empty() ? kInf : state.candidates[0].refine.final_rms_px;
   // Fits of this window shorter than the one grown from are not needed.
@@ -212,44 +279,39 @@ bool ChainSolver::TryJointOffsets(int first, int last,
   return true;
 }
 
-bool ChainSolver::BuildModel(const std::vector<int>& rows, const Plane& plane,
-                             double s, const std::vector<double>* lengths,
-                             ChainModel* model, ChainPriors* priors) const {
-  const PlaneFrame pf = PlaneFrame::Of(plane);
-  const int F = static_cast<int>(rows.size());
-  model->plane = plane;
-  model->reference_scale = s;
-  model->origin.assign(F, Eigen::Vector2d::Zero());
-  model->angles.assign(static_cast<size_t>(F) * K_, 0.0);
-  if (lengths) {
-    model->lengths = *lengths;
-  } else {
-    model->lengths.assign(K_, 0.0);
-    for (int i = 0; i < K_; ++i) {
-      double sum = 0.0;
-      int n = 0;
-      auto add = [&](int r) {
-        Eigen::Vector2d a, b;
-        if (InPlane(r, i, plane, pf, s, &a) &&
-            InPlane(r, i + 1, plane, pf, s, &b)) {
-          sum += (b - a).norm();
-          ++n;
-        }
-      };
-      for (int r : rows) {
-        if (Source(r, i) == LinkSource::kData) add(r);
+bool ChainSolver::MeanLengths(const std::vector<int>& rows, const Plane& plane,
+                              const PlaneFrame& pf, double s,
+                              std::vector<double>* lengths) const {
+  lengths->assign(K_, 0.0);
+  for (int i = 0; i < K_; ++i) {
+    double sum = 0.0;
+    int n = 0;
+    auto add = [&](int r) {
+      Eigen::Vector2d a, b;
+      if (InPlane(r, i, plane, pf, s, &a) &&
+          InPlane(r, i + 1, plane, pf, s, &b)) {
+        sum += (b - a).norm();
+        ++n;
       }
-      if (n == 0) {
-        for (int r : data_rows_[i]) add(r);
-      }
-      if (n == 0) return false;
-      model->lengths[i] = sum / n;
+    };
+    for (int r : rows) {
+      if (Source(r, i) == LinkSource::kData) add(r);
     }
+    if (n == 0) {
+      for (int r : data_rows_[i]) add(r);
+    }
+    if (n == 0) return false;
+    (*lengths)[i] = sum / n;
   }
-  const std::vector<double>& L = model->lengths;
+  return true;
+}
+
+void ChainSolver::StartPriors(int F, double first_length,
+                              ChainPriors* priors) const {
   priors->pixel_sd = options_.prior_pixel_sd;
   priors->angle_sd_rad = options_.fill_angle_sd_deg * M_PI / 180.0;
-  priors->first_joint_sd = std::max(options_.pelvis_sd_thigh * L[0], 1e-6);
+  priors->first_joint_sd =
+      std::max(options_.pelvis_sd_thigh * first_length, 1e-6);
   priors->first_length_reference = reference_thigh_;
   priors->first_length_sd = options_.leg_length_sd;
   priors->first_joint_target.assign(F, Eigen::Vector3d::Constant(NAN));
@@ -257,8 +319,11 @@ bool ChainSolver::BuildModel(const std::vector<int>& rows, const Plane& plane,
   priors->first_joint_axis_weight = options_.pelvis_axis_weight;
   priors->angle_target.assign(static_cast<size_t>(F) * K_, NAN);
   priors->angle_target_sd.assign(static_cast<size_t>(F) * K_, NAN);
-  // The usual bend between consecutive links (for the two solutions
-  // of a hidden middle joint), from every frame of the clip that sees it.
+}
+
+std::vector<double> ChainSolver::UsualBends(const Plane& plane,
+                                            const PlaneFrame& pf,
+                                            double s) const {
   std::vector<double> bend(std::max(K_ - 1, 0), 0.0);
   for (int r : data_rows_[0]) {
     for (int h = 1; h < K_; ++h) {
@@ -271,6 +336,26 @@ bool ChainSolver::BuildModel(const std::vector<int>& rows, const Plane& plane,
       }
     }
   }
+  return bend;
+}
+
+bool ChainSolver::BuildModel(const std::vector<int>& rows, const Plane& plane,
+                             double s, const std::vector<double>* lengths,
+                             ChainModel* model, ChainPriors* priors) const {
+  const PlaneFrame pf = PlaneFrame::Of(plane);
+  const int F = static_cast<int>(rows.size());
+  model->plane = plane;
+  model->reference_scale = s;
+  model->origin.assign(F, Eigen::Vector2d::Zero());
+  model->angles.assign(static_cast<size_t>(F) * K_, 0.0);
+  if (lengths) {
+    model->lengths = *lengths;
+  } else if (!MeanLengths(rows, plane, pf, s, &model->lengths)) {
+    return false;
+  }
+  const std::vector<double>& L = model->lengths;
+  StartPriors(F, L[0], priors);
+  const std::vector<double> bend = UsualBends(plane, pf, s);
   std::vector<Eigen::Vector2d> pos(J_);
   std::vector<bool> has(J_);
   for (int f = 0; f < F; ++f) {
@@ -322,40 +407,7 @@ bool ChainSolver::BuildModel(const std::vector<int>& rows, const Plane& plane,
     }
     for (int h = 1; h < K_; ++h) {
       if (Source(r, h) != LinkSource::kSolve || Anchored(r, h)) continue;
-      // Two circles: the hidden joint h from joints h-1 and h+1.
-      const Eigen::Vector2d a = pos[h - 1], b = pos[h + 1];
-      const double d = (b - a).norm();
-      const Eigen::Vector2d u =
-          d > 0 ? Eigen::Vector2d((b - a) / d) : Eigen::Vector2d(1.0, 0.0);
-      const double l1 = L[h - 1], l2 = L[h];
-      const double along = d > 0 ? (l1 * l1 - l2 * l2 + d * d) / (2 * d) : 0;
-      const double h2 = l1 * l1 - along * along;
-      const Eigen::Vector2d perp(-u.y(), u.x());
-      Eigen::Vector2d joint[2];
-      const double off = h2 > 0 ? std::sqrt(h2) : 0.0;
-      const double base = h2 > 0 ? along : l1;
-      joint[0] = a + base * u + off * perp;
-      joint[1] = a + base * u - off * perp;
-      int pick = 0;
-      if (std::isfinite(target[h - 1])) {
-        double e[2];
-        for (int k = 0; k < 2; ++k) {
-          const Eigen::Vector2d v = joint[k] - a;
-          e[k] = std::abs(WrapPi(std::atan2(v.y(), v.x()) - target[h - 1]));
-        }
-        pick = e[1] < e[0] ? 1 : 0;
-      } else {
-        double bk[2];
-        for (int k = 0; k < 2; ++k) {
-          const Eigen::Vector2d v0 = joint[k] - a, v1 = b - joint[k];
-          bk[k] =
-              WrapPi(std::atan2(v1.y(), v1.x()) - std::atan2(v0.y(), v0.x()));
-        }
-        pick = (bk[1] * bend[h - 1] > bk[0] * bend[h - 1]) ? 1 : 0;
-      }
-      const Eigen::Vector2d v0 = joint[pick] - a, v1 = b - joint[pick];
-      angle[h - 1] = std::atan2(v0.y(), v0.x());
-      angle[h] = std::atan2(v1.y(), v1.x());
+      HiddenJointAngles(pos, L, h, target, bend, angle);
     }
     int first = 0;
     while (first < J_ && !has[first]) ++first;

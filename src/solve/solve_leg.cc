@@ -248,6 +248,242 @@ std::vector<Eigen::Vector3d> PointPlaneNormals(const LegSolution& leg) {
 
 // Solves every chain of one leg. `waist_targets` / `seed_normals` (per row;
 // may be empty) come from an already solved leg.
+namespace {
+
+// False (and a line in ctx.too_few) when the chain has fewer fitted rows
+// than its model needs, or fewer than two links seen whole: the search
+// needs a link's length from the data.
+bool EnoughFrames(const LegContext& ctx, const std::string& leg,
+                  const Chain& chain, const ChainSolver& solver, int need) {
+  const SolveOptions& options = ctx.options;
+  const int K = chain.num_links();
+  const int M = static_cast<int>(solver.rows().size());
+  // Frames fitted need two anchored joints; the search needs a link seen
+  // whole in some of them.
+  int seen_links = 0;
+  for (int r : solver.rows()) {
+    for (int j = 0; j < K; ++j) {
+      seen_links += solver.Detected(r, j) && solver.Detected(r, j + 1);
+    }
+  }
+  if (M < need || seen_links < 2) {
+    std::ostringstream s;
+    s << "leg '" << leg << "', " << chain.Name() << ": " << M << " frame"
+      << (M == 1 ? "" : "s") << " with enough markers detected; the "
+      << ToString(options.model) << " model needs at least " << need
+      << " (paper Table 1)";
+    ctx.too_few->push_back(s.str());
+    return false;
+  }
+  return true;
+}
+
+// The chain's windows (indices into its fitted rows), fitted: one over all
+// rows, or virtual planes per run of rows between gaps too long to bridge.
+std::vector<WindowSpan> FitSpans(const LegContext& ctx, const std::string& leg,
+                                 const Chain& chain, int need,
+                                 ChainSolver* solver_ptr) {
+  const Tracks2D& tracks = ctx.tracks;
+  const SolveOptions& options = ctx.options;
+  ChainSolver& solver = *solver_ptr;
+  const int M = static_cast<int>(solver.rows().size());
+  std::vector<WindowSpan> spans;
+  if (options.window_mode == WindowMode::kAll) {
+    const double e = solver.Fit(0, M - 1, -1);
+    spans.push_back({0, M - 1, e});
+  } else {
+    const int min_frames = std::max(options.window.min_frames, need);
+    int run_start = 0;
+    for (int i = 1; i <= M; ++i) {
+      const bool end = i == M || solver.rows()[i] - solver.rows()[i - 1] - 1 >
+                                     options.window.max_gap_frames;
+      if (!end) continue;
+      const int n = i - run_start;
+      if (n < need) {
+        Warn("leg '" + leg + "', " + chain.Name() + ": " + std::to_string(n) +
+             " frames from frame " +
+             std::to_string(tracks.frame[solver.rows()[run_start]]) +
+             " between gaps are too few to solve: left missing");
+      } else {
+        const int offset = run_start;
+        auto fit = [&](int first, int last, int grow_from) {
+          return solver.Fit(offset + first, offset + last,
+                            grow_from < 0 ? -1 : offset + grow_from);
+        };
+        for (WindowSpan s : SegmentVirtualPlanes(n, std::min(min_frames, n),
+                                                 options.window, fit)) {
+          s.first += offset;
+          s.last += offset;
+          spans.push_back(s);
+        }
+      }
+      run_start = i;
+    }
+  }
+  return spans;
+}
+
+// The mirror choice: per span its chosen candidate (and the other one with
+// the cost ratio between them); spans without a feasible plane are left
+// out with a warning.
+std::vector<ChainWindow> ChooseWindows(const LegContext& ctx,
+                                       const std::string& leg,
+                                       const Chain& chain,
+                                       const std::vector<WindowSpan>& spans,
+                                       ChainSolver* solver_ptr) {
+  const Tracks2D& tracks = ctx.tracks;
+  const SolveOptions& options = ctx.options;
+  ChainSolver& solver = *solver_ptr;
+  std::vector<const FitState*> fits;
+  for (const WindowSpan& s : spans)
+    fits.push_back(solver.Find(s.first, s.last));
+  const std::vector<int> choice = ChooseCandidates(fits, options);
+  std::vector<ChainWindow> windows;
+  for (size_t w = 0; w < spans.size(); ++w) {
+    const FitState* f = fits[w];
+    if (!f || f->candidates.empty()) {
+      Warn("leg '" + leg + "', " + chain.Name() + ": no feasible plane " +
+           "for frames " +
+           std::to_string(tracks.frame[solver.rows()[spans[w].first]]) + "-" +
+           std::to_string(tracks.frame[solver.rows()[spans[w].last]]) +
+           ": left missing");
+      continue;
+    }
+    ChainWindow cw;
+    cw.first = spans[w].first;
+    cw.last = spans[w].last;
+    cw.genetic = f->genetic;
+    const int c = std::min<int>(choice[w], int(f->candidates.size()) - 1);
+    cw.chosen = f->candidates[c];
+    if (f->candidates.size() > 1) {
+      cw.has_alternative = true;
+      cw.alternative = f->candidates[1 - c];
+      cw.margin =
+          cw.chosen.cost > 0.0 ? cw.alternative.cost / cw.chosen.cost : kInf;
+    }
+    if (options.joint_offsets) {
+      solver.TryJointOffsets(cw.first, cw.last, &cw.chosen);
+    }
+    windows.push_back(std::move(cw));
+  }
+  return windows;
+}
+
+// A chain without the thigh (single-link) takes its windows' scales from
+// the depth of `shared`, a joint an earlier chain placed: per window the
+// median depth ratio, else (no row in common) the median link length.
+void ScaleBySharedJoint(const LegContext& ctx, const Chain& chain,
+                        const ChainSolver& solver, const std::string& shared,
+                        const LegSolution& out_leg,
+                        std::vector<ChainWindow>* windows) {
+  const int sj = static_cast<int>(
+      std::find(chain.joints.begin(), chain.joints.end(), shared) -
+      chain.joints.begin());
+  std::vector<double> fallback;
+  for (ChainWindow& w : *windows) {
+    std::vector<double> ratios;
+    for (int r : w.rows) {
+      const Eigen::Vector3d& placed_point = out_leg.joints.at(shared).camera[r];
+      if (!placed_point.allFinite()) continue;
+      Eigen::Vector3d p;
+      PointSource src;
+      if (ChainPoint(solver, ctx.camera, w, r, sj, ctx.options.measured_on_rays,
+                     &p, &src) &&
+          p.z() > 0) {
+        ratios.push_back(placed_point.z() / (ctx.unit_factor * p.z()));
+      }
+    }
+    w.scale = Median(ratios);
+    if (std::isfinite(w.scale)) {
+      fallback.push_back(w.scale * w.chosen.model.LinkLength(0));
+    }
+  }
+  const double length = fallback.empty() ? 1.0 : Median(fallback);
+  for (ChainWindow& w : *windows) {
+    if (!std::isfinite(w.scale)) {
+      w.scale = length / w.chosen.model.LinkLength(0);
+    }
+  }
+}
+
+// One window's WindowSolution, and its rows' points of the joints no
+// earlier chain placed written into out_leg's trajectories.
+void OutputWindow(const LegContext& ctx, const std::string& leg,
+                  const Chain& chain, const ChainSolver& solver,
+                  const std::set<std::string>& placed, const ChainWindow& w,
+                  LegSolution* out_leg) {
+  const Tracks2D& tracks = ctx.tracks;
+  const int K = chain.num_links();
+  WindowSolution s;
+  s.leg = leg;
+  s.window = static_cast<int>(out_leg->windows.size());
+  s.chain = chain.Name();
+  const int fit_first = solver.rows()[w.first];
+  const int fit_last = solver.rows()[w.last];
+  s.first_frame =
+      w.rows.empty() ? fit_first : std::min(fit_first, w.rows.front());
+  s.last_frame = w.rows.empty() ? fit_last : std::max(fit_last, w.rows.back());
+  s.first_frame_number = tracks.frame[s.first_frame];
+  s.last_frame_number = tracks.frame[s.last_frame];
+  s.num_frames = w.last - w.first + 1;
+  s.num_frames_all_detected = solver.NumFullyDetected(w.first, w.last);
+  const Plane& plane = w.chosen.model.plane;
+  s.normal = plane.UnitNormal();
+  s.scale = w.scale * ctx.unit_factor;
+  s.d = s.scale * plane.Distance();
+  s.cost = w.chosen.cost;
+  s.xi = solver.Xi(solver.Rays(w.first, w.last), plane);
+  s.rms_px = w.chosen.refine.final_rms_px;
+  s.normal_sd_deg = w.chosen.refine.normal_sd_deg;
+  s.normal_sd_noise_deg = w.chosen.refine.normal_sd_deg;
+  // Honest uncertainty: the Gauss-Newton sd covers image noise only; a
+  // leg that leaves its plane turns the halves' normals apart by more
+  // than their noise explains, and the excess counts too.
+  double change, sd_a, sd_b;
+  if (std::isfinite(s.normal_sd_deg) &&
+      solver.SplitHalves(w.first, w.last, w.chosen, &change, &sd_a, &sd_b)) {
+    s.normal_change_deg = change;
+    const double excess = change * change - sd_a * sd_a - sd_b * sd_b;
+    s.normal_sd_deg = std::sqrt(s.normal_sd_deg * s.normal_sd_deg +
+                                0.25 * std::max(0.0, excess));
+  }
+  s.ambiguity_margin = w.margin;
+  if (w.has_alternative) {
+    s.alternative_normal = w.alternative.model.plane.UnitNormal();
+  }
+  s.genetic = w.genetic;
+  s.refine = w.chosen.refine;
+  for (int i = 0; i < K; ++i) {
+    s.link_lengths.push_back(w.chosen.model.LinkLength(i) * s.scale);
+    s.joint_offsets.push_back(w.chosen.model.Offset(i + 1) * s.scale);
+  }
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int points = 0;
+  for (int r : w.rows) {
+    for (int j = 0; j <= K; ++j) {
+      const std::string& name = chain.joints[j];
+      if (placed.count(name)) continue;
+      Eigen::Vector3d p;
+      PointSource src;
+      if (!ChainPoint(solver, ctx.camera, w, r, j, ctx.options.measured_on_rays,
+                      &p, &src))
+        continue;
+      JointTrajectory& t = out_leg->joints[name];
+      t.camera[r] = p * s.scale;
+      t.source[r] = src;
+      t.window[r] = s.window;
+      centroid += p, ++points;
+    }
+  }
+  if (points > 0 && centroid.norm() > 0) {
+    s.view_angle_deg = AngleBetweenDeg(s.normal, centroid);
+    s.view_angle_deg = std::min(s.view_angle_deg, 180.0 - s.view_angle_deg);
+  }
+  out_leg->windows.push_back(std::move(s));
+}
+
+}  // namespace
+
 LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
                      const std::vector<Eigen::Vector3d>& waist_targets,
                      double reference_thigh,
@@ -278,92 +514,12 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
                        targets ? waist_targets : kNone,
                        targets ? reference_thigh : 0.0, seed_normals,
                        targets ? waist_axes : kNone);
-    const int M = static_cast<int>(solver.rows().size());
     const int need = MinFramesForUniqueSolution(K, options.constraint);
-    // Frames fitted need two anchored joints; the search needs a link seen
-    // whole in some of them.
-    int seen_links = 0;
-    for (int r : solver.rows()) {
-      for (int j = 0; j < K; ++j) {
-        seen_links += solver.Detected(r, j) && solver.Detected(r, j + 1);
-      }
-    }
-    if (M < need || seen_links < 2) {
-      std::ostringstream s;
-      s << "leg '" << leg << "', " << chain.Name() << ": " << M << " frame"
-        << (M == 1 ? "" : "s") << " with enough markers detected; the "
-        << ToString(options.model) << " model needs at least " << need
-        << " (paper Table 1)";
-      ctx.too_few->push_back(s.str());
-      continue;
-    }
-    // Spans (indices into fitted rows).
-    std::vector<WindowSpan> spans;
-    if (options.window_mode == WindowMode::kAll) {
-      const double e = solver.Fit(0, M - 1, -1);
-      spans.push_back({0, M - 1, e});
-    } else {
-      const int min_frames = std::max(options.window.min_frames, need);
-      int run_start = 0;
-      for (int i = 1; i <= M; ++i) {
-        const bool end = i == M || solver.rows()[i] - solver.rows()[i - 1] - 1 >
-                                       options.window.max_gap_frames;
-        if (!end) continue;
-        const int n = i - run_start;
-        if (n < need) {
-          Warn("leg '" + leg + "', " + chain.Name() + ": " + std::to_string(n) +
-               " frames from frame " +
-               std::to_string(tracks.frame[solver.rows()[run_start]]) +
-               " between gaps are too few to solve: left missing");
-        } else {
-          const int offset = run_start;
-          auto fit = [&](int first, int last, int grow_from) {
-            return solver.Fit(offset + first, offset + last,
-                              grow_from < 0 ? -1 : offset + grow_from);
-          };
-          for (WindowSpan s : SegmentVirtualPlanes(n, std::min(min_frames, n),
-                                                   options.window, fit)) {
-            s.first += offset;
-            s.last += offset;
-            spans.push_back(s);
-          }
-        }
-        run_start = i;
-      }
-    }
-    // Mirror choice.
-    std::vector<const FitState*> fits;
-    for (const WindowSpan& s : spans)
-      fits.push_back(solver.Find(s.first, s.last));
-    const std::vector<int> choice = ChooseCandidates(fits, options);
-    std::vector<ChainWindow> windows;
-    for (size_t w = 0; w < spans.size(); ++w) {
-      const FitState* f = fits[w];
-      if (!f || f->candidates.empty()) {
-        Warn("leg '" + leg + "', " + chain.Name() + ": no feasible plane " +
-             "for frames " +
-             std::to_string(tracks.frame[solver.rows()[spans[w].first]]) + "-" +
-             std::to_string(tracks.frame[solver.rows()[spans[w].last]]) +
-             ": left missing");
-        continue;
-      }
-      ChainWindow cw;
-      cw.first = spans[w].first;
-      cw.last = spans[w].last;
-      cw.genetic = f->genetic;
-      const int c = std::min<int>(choice[w], int(f->candidates.size()) - 1);
-      cw.chosen = f->candidates[c];
-      if (f->candidates.size() > 1) {
-        cw.has_alternative = true;
-        cw.alternative = f->candidates[1 - c];
-        cw.margin =
-            cw.chosen.cost > 0.0 ? cw.alternative.cost / cw.chosen.cost : kInf;
-      }
-      if (options.joint_offsets) {
-        solver.TryJointOffsets(cw.first, cw.last, &cw.chosen);
-      }
-      windows.push_back(std::move(cw));
-    }
+    if (!EnoughFrames(ctx, leg, chain, solver, need)) continue;
+    const std::vector<WindowSpan> spans =
+        FitSpans(ctx, leg, chain, need, &solver);
+    std::vector<ChainWindow> windows =
+        ChooseWindows(ctx, leg, chain, spans, &solver);
     if (windows.empty()) continue;
     // Chain link index of the thigh (or of the link the scale hangs on).
     int thigh = 0;
@@ -388,106 +544,10 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
     if (has_thigh || shared.empty()) {
       ChainScales(&windows, thigh);
     } else {
-      const int sj = static_cast<int>(
-          std::find(chain.joints.begin(), chain.joints.end(), shared) -
-          chain.joints.begin());
-      std::vector<double> fallback;
-      for (ChainWindow& w : windows) {
-        std::vector<double> ratios;
-        for (int r : w.rows) {
-          const Eigen::Vector3d& placed_point =
-              out_leg.joints[shared].camera[r];
-          if (!placed_point.allFinite()) continue;
-          Eigen::Vector3d p;
-          PointSource src;
-          if (ChainPoint(solver, ctx.camera, w, r, sj,
-                         ctx.options.measured_on_rays, &p, &src) &&
-              p.z() > 0) {
-            ratios.push_back(placed_point.z() / (ctx.unit_factor * p.z()));
-          }
-        }
-        w.scale = Median(ratios);
-        if (std::isfinite(w.scale)) {
-          fallback.push_back(w.scale * w.chosen.model.LinkLength(0));
-        }
-      }
-      const double length = fallback.empty() ? 1.0 : Median(fallback);
-      for (ChainWindow& w : windows) {
-        if (!std::isfinite(w.scale)) {
-          w.scale = length / w.chosen.model.LinkLength(0);
-        }
-      }
+      ScaleBySharedJoint(ctx, chain, solver, shared, out_leg, &windows);
     }
-    // Output.
-    for (ChainWindow& w : windows) {
-      WindowSolution s;
-      s.leg = leg;
-      s.window = static_cast<int>(out_leg.windows.size());
-      s.chain = chain.Name();
-      const int fit_first = solver.rows()[w.first];
-      const int fit_last = solver.rows()[w.last];
-      s.first_frame =
-          w.rows.empty() ? fit_first : std::min(fit_first, w.rows.front());
-      s.last_frame =
-          w.rows.empty() ? fit_last : std::max(fit_last, w.rows.back());
-      s.first_frame_number = tracks.frame[s.first_frame];
-      s.last_frame_number = tracks.frame[s.last_frame];
-      s.num_frames = w.last - w.first + 1;
-      s.num_frames_all_detected = solver.NumFullyDetected(w.first, w.last);
-      const Plane& plane = w.chosen.model.plane;
-      s.normal = plane.UnitNormal();
-      s.scale = w.scale * ctx.unit_factor;
-      s.d = s.scale * plane.Distance();
-      s.cost = w.chosen.cost;
-      s.xi = solver.Xi(solver.Rays(w.first, w.last), plane);
-      s.rms_px = w.chosen.refine.final_rms_px;
-      s.normal_sd_deg = w.chosen.refine.normal_sd_deg;
-      s.normal_sd_noise_deg = w.chosen.refine.normal_sd_deg;
-      // Honest uncertainty: the Gauss-Newton sd covers image noise only; a
-      // leg that leaves its plane turns the halves' normals apart by more
-      // than their noise explains, and the excess counts too.
-      double change, sd_a, sd_b;
-      if (std::isfinite(s.normal_sd_deg) &&
-          solver.SplitHalves(w.first, w.last, w.chosen, &change, &sd_a,
-                             &sd_b)) {
-        s.normal_change_deg = change;
-        const double excess = change * change - sd_a * sd_a - sd_b * sd_b;
-        s.normal_sd_deg = std::sqrt(s.normal_sd_deg * s.normal_sd_deg +
-                                    0.25 * std::max(0.0, excess));
-      }
-      s.ambiguity_margin = w.margin;
-      if (w.has_alternative) {
-        s.alternative_normal = w.alternative.model.plane.UnitNormal();
-      }
-      s.genetic = w.genetic;
-      s.refine = w.chosen.refine;
-      for (int i = 0; i < K; ++i) {
-        s.link_lengths.push_back(w.chosen.model.LinkLength(i) * s.scale);
-        s.joint_offsets.push_back(w.chosen.model.Offset(i + 1) * s.scale);
-      }
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      int points = 0;
-      for (int r : w.rows) {
-        for (int j = 0; j <= K; ++j) {
-          const std::string& name = chain.joints[j];
-          if (placed.count(name)) continue;
-          Eigen::Vector3d p;
-          PointSource src;
-          if (!ChainPoint(solver, ctx.camera, w, r, j,
-                          ctx.options.measured_on_rays, &p, &src))
-            continue;
-          JointTrajectory& t = out_leg.joints[name];
-          t.camera[r] = p * s.scale;
-          t.source[r] = src;
-          t.window[r] = s.window;
-          centroid += p, ++points;
-        }
-      }
-      if (points > 0 && centroid.norm() > 0) {
-        s.view_angle_deg = AngleBetweenDeg(s.normal, centroid);
-        s.view_angle_deg = std::min(s.view_angle_deg, 180.0 - s.view_angle_deg);
-      }
-      out_leg.windows.push_back(std::move(s));
+    for (const ChainWindow& w : windows) {
+      OutputWindow(ctx, leg, chain, solver, placed, w, &out_leg);
     }
     for (const std::string& j : chain.joints) placed.insert(j);
   }

@@ -234,13 +234,11 @@ void SolveOptions::Check() const {
   window.Check();
 }
 
-SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
-                        const SolveOptions& options) {
-  const auto start_time = std::chrono::steady_clock::now();
-  options.Check();
-  camera.Check("camera");
-  const std::vector<Chain> chains = BuildChains(options);
-  std::vector<std::string> joints;  // output order
+namespace {
+
+// The joints of every chain, in output order.
+std::vector<std::string> OutputJoints(const std::vector<Chain>& chains) {
+  std::vector<std::string> joints;
   for (const Chain& c : chains) {
     for (const std::string& j : c.joints) {
       if (std::find(joints.begin(), joints.end(), j) == joints.end()) {
@@ -248,7 +246,14 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
       }
     }
   }
-  // Legs having every joint.
+  return joints;
+}
+
+// Legs having every joint (a warning for each other leg); throws, naming
+// the joints the tracks have, when none has.
+std::vector<std::string> SolvableLegs(const Tracks2D& tracks,
+                                      const std::vector<std::string>& joints,
+                                      const SolveOptions& options) {
   std::vector<std::string> legs, skipped;
   std::string present;
   for (const std::string& leg : tracks.Legs()) {
@@ -274,6 +279,106 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
                      "; set --links)");
   }
   for (const std::string& w : skipped) Warn(w);
+  return legs;
+}
+
+// The order the legs are solved in: the leg whose waist is detected most
+// often first (with a waist joint; else as given).
+std::vector<int> LegOrder(const Tracks2D& tracks,
+                          const std::vector<std::string>& legs,
+                          bool has_waist) {
+  const int R = tracks.num_frames();
+  std::vector<int> order(legs.size());
+  for (size_t i = 0; i < legs.size(); ++i) order[i] = int(i);
+  if (has_waist) {
+    std::vector<int> seen(legs.size(), 0);
+    for (size_t i = 0; i < legs.size(); ++i) {
+      const MarkerTrack* m = tracks.Find(legs[i], "waist");
+      for (int r = 0; r < R; ++r) {
+        seen[i] +=
+            m->status[r] == MarkerStatus::kDetected && m->pixel[r].allFinite();
+      }
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return seen[a] > seen[b]; });
+  }
+  return order;
+}
+
+// What the first solved leg gives the others (per row; NaN = none): its
+// measured waist as their waist's target, its planes as seeds, the
+// pelvis's lateral axis, and its thigh (frame-weighted mean).
+struct FirstLegPriors {
+  std::vector<Eigen::Vector3d> waist_targets, seed_normals, waist_axes;
+  double reference_thigh = 0.0;
+};
+
+void PriorsFromFirstLeg(const LegSolution& first, const SolveOptions& options,
+                        int R, FirstLegPriors* out) {
+  double sum = 0.0, weight = 0.0;
+  for (const WindowSolution& w : first.windows) {
+    if (w.chain.rfind("waist-knee", 0) != 0) continue;
+    sum += w.num_frames * w.link_lengths[0];
+    weight += w.num_frames;
+  }
+  out->reference_thigh = weight > 0.0 ? sum / weight : 0.0;
+  const JointTrajectory& waist = first.joints.at("waist");
+  out->waist_targets.assign(R, Eigen::Vector3d::Constant(NAN));
+  out->seed_normals.assign(R, Eigen::Vector3d::Constant(NAN));
+  for (int r = 0; r < R; ++r) {
+    if (waist.source[r] == PointSource::kMeasured) {
+      out->waist_targets[r] = waist.camera[r];
+    }
+    if (waist.window[r] >= 0) {
+      out->seed_normals[r] = first.windows[waist.window[r]].normal;
+    }
+  }
+  // The pelvis's lateral axis: from the first leg's plane (the plane of
+  // its reconstructed points) and the other leg's own normal.
+  if (options.pelvis_axis_weight > 0.0) {
+    const std::vector<Eigen::Vector3d> normals = PointPlaneNormals(first);
+    out->waist_axes.assign(R, Eigen::Vector3d::Constant(NAN));
+    for (int r = 0; r < R; ++r) {
+      if (waist.window[r] >= 0) out->waist_axes[r] = normals[waist.window[r]];
+    }
+  }
+}
+
+// The legs' windows and trajectories into one result: window indices made
+// global, in the legs' given order.
+void MergeLegs(const std::vector<std::string>& legs,
+               const std::vector<std::string>& joints,
+               std::vector<LegSolution>* solutions, SolveResult* result) {
+  Trajectories3D& traj = result->trajectories;
+  for (size_t i = 0; i < legs.size(); ++i) {
+    const int offset = static_cast<int>(result->windows.size());
+    for (WindowSolution& w : (*solutions)[i].windows) {
+      w.window += offset;
+      result->windows.push_back(std::move(w));
+    }
+    for (const std::string& j : joints) {
+      JointTrajectory& t = (*solutions)[i].joints.at(j);
+      for (int& w : t.window) {
+        if (w >= 0) w += offset;
+      }
+      JointTrajectory& dst = traj.Add(legs[i], j);
+      dst.camera = std::move(t.camera);
+      dst.window = std::move(t.window);
+      dst.source = std::move(t.source);
+    }
+  }
+}
+
+}  // namespace
+
+SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
+                        const SolveOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  options.Check();
+  camera.Check("camera");
+  const std::vector<Chain> chains = BuildChains(options);
+  const std::vector<std::string> joints = OutputJoints(chains);
+  const std::vector<std::string> legs = SolvableLegs(tracks, joints, options);
 
   std::vector<std::string> too_few;  // chains with too few frames
   LegContext ctx{tracks, camera, options, chains, joints, {}, 0, 1.0, &too_few};
@@ -295,57 +400,16 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   // planes seed the other's search.
   const bool has_waist =
       std::find(joints.begin(), joints.end(), "waist") != joints.end();
-  std::vector<int> order(legs.size());
-  for (size_t i = 0; i < legs.size(); ++i) order[i] = int(i);
-  if (has_waist) {
-    std::vector<int> seen(legs.size(), 0);
-    for (size_t i = 0; i < legs.size(); ++i) {
-      const MarkerTrack* m = tracks.Find(legs[i], "waist");
-      for (int r = 0; r < R; ++r) {
-        seen[i] +=
-            m->status[r] == MarkerStatus::kDetected && m->pixel[r].allFinite();
-      }
-    }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return seen[a] > seen[b]; });
-  }
+  const std::vector<int> order = LegOrder(tracks, legs, has_waist);
   std::vector<LegSolution> solutions(legs.size());
-  std::vector<Eigen::Vector3d> waist_targets, seed_normals, waist_axes;
-  double reference_thigh = 0.0;
+  FirstLegPriors first;
   for (size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
-    solutions[i] = SolveLeg(ctx, legs[i], waist_targets,
-                            options.equal_legs ? reference_thigh : 0.0,
-                            seed_normals, waist_axes);
+    solutions[i] = SolveLeg(ctx, legs[i], first.waist_targets,
+                            options.equal_legs ? first.reference_thigh : 0.0,
+                            first.seed_normals, first.waist_axes);
     if (k == 0 && solutions[i].solved() && has_waist) {
-      double sum = 0.0, weight = 0.0;
-      for (const WindowSolution& w : solutions[i].windows) {
-        if (w.chain.rfind("waist-knee", 0) != 0) continue;
-        sum += w.num_frames * w.link_lengths[0];
-        weight += w.num_frames;
-      }
-      reference_thigh = weight > 0.0 ? sum / weight : 0.0;
-      const JointTrajectory& waist = solutions[i].joints.at("waist");
-      waist_targets.assign(R, Eigen::Vector3d::Constant(NAN));
-      seed_normals.assign(R, Eigen::Vector3d::Constant(NAN));
-      for (int r = 0; r < R; ++r) {
-        if (waist.source[r] == PointSource::kMeasured) {
-          waist_targets[r] = waist.camera[r];
-        }
-        if (waist.window[r] >= 0) {
-          seed_normals[r] = solutions[i].windows[waist.window[r]].normal;
-        }
-      }
-      // The pelvis's lateral axis: from the first leg's plane (the plane of
-      // its reconstructed points) and the other leg's own normal.
-      if (options.pelvis_axis_weight > 0.0) {
-        const std::vector<Eigen::Vector3d> normals =
-            PointPlaneNormals(solutions[i]);
-        waist_axes.assign(R, Eigen::Vector3d::Constant(NAN));
-        for (int r = 0; r < R; ++r) {
-          if (waist.window[r] >= 0) waist_axes[r] = normals[waist.window[r]];
-        }
-      }
+      PriorsFromFirstLeg(solutions[i], options, R, &first);
     }
   }
 
@@ -354,23 +418,7 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   traj.frame = tracks.frame;
   traj.time_s = tracks.time_s;
   traj.unit = options.known_thigh_length_m > 0.0 ? "m" : "thigh";
-  for (size_t i = 0; i < legs.size(); ++i) {
-    const int offset = static_cast<int>(result.windows.size());
-    for (WindowSolution& w : solutions[i].windows) {
-      w.window += offset;
-      result.windows.push_back(std::move(w));
-    }
-    for (const std::string& j : joints) {
-      JointTrajectory& t = solutions[i].joints.at(j);
-      for (int& w : t.window) {
-        if (w >= 0) w += offset;
-      }
-      JointTrajectory& dst = traj.Add(legs[i], j);
-      dst.camera = std::move(t.camera);
-      dst.window = std::move(t.window);
-      dst.source = std::move(t.source);
-    }
-  }
+  MergeLegs(legs, joints, &solutions, &result);
   if (result.windows.empty()) {
     if (!too_few.empty()) throw InputError(too_few.front());
     throw InputError("no window could be solved (every plane infeasible)");

@@ -255,12 +255,41 @@ class ChainSolver {
   // targets on the plane. 1 when the window has no targets.
   double InitialScale(const std::vector<int>& rows, const Plane& plane) const;
 
+  // Fit's steps. The starting candidates of a new window: the search's
+  // best plane, its mirror, its second minimum, the seed normals and the
+  // previous window's planes, each with its model.
+  std::vector<Candidate> SearchStarts(int first, int last,
+                                      const ChainRays& rays,
+                                      GeneticSummary* genetic) const;
+  // The starting candidates of a window grown from [first, grow_from]: that
+  // fit's candidates with the added rows' models appended; false when that
+  // fit is not there.
+  bool GrowStarts(int first, int last, int grow_from, GeneticSummary* genetic,
+                  std::vector<Candidate>* starts) const;
+  // The starts refined (again where interpolated angles were refreshed),
+  // best first; at most two, with planes apart by distinct_min_angle_deg.
+  std::vector<Candidate> RefineStarts(int first, int last,
+                                      const ChainPixels& pixels,
+                                      std::vector<Candidate>* starts) const;
+
   // The model of `rows` on `plane`: anchored joints from their rays (or
   // targets), link lengths their means (or `lengths`), hidden joints from
   // the lengths or from interpolated angles, which also become priors.
   bool BuildModel(const std::vector<int>& rows, const Plane& plane, double s,
                   const std::vector<double>* lengths, ChainModel* model,
                   ChainPriors* priors) const;
+
+  // BuildModel's steps. Each link's mean in-plane length over the rows
+  // that see it whole (else over the clip's); false when none does.
+  bool MeanLengths(const std::vector<int>& rows, const Plane& plane,
+                   const PlaneFrame& pf, double s,
+                   std::vector<double>* lengths) const;
+  // The priors' sds and references, and no targets yet, for F frames.
+  void StartPriors(int F, double first_length, ChainPriors* priors) const;
+  // The usual bend between consecutive links (for the two solutions of a
+  // hidden middle joint), from every frame of the clip that sees it.
+  std::vector<double> UsualBends(const Plane& plane, const PlaneFrame& pf,
+                                 double s) const;
 
   // Targets of the interpolated angles of `rows` from the model's angles
   // in the frames where data or the lengths give them: cubic through two
