@@ -5,16 +5,26 @@ set(COPLANAR_TEST_DEFINES
   COPLANAR_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/samples"
   COPLANAR_BINARY="$<TARGET_FILE:coplanar>")
 
-# coplanar_add_test(NAME SOURCES... DEPS ...): a GoogleTest executable.
+# The unit-test executables (label "unit"): what the sanitizer build runs
+# in CI (`scripts/test --sanitize --unit` builds only them and the CLI).
+add_custom_target(unit_tests)
+
+# coplanar_add_test(NAME [UNIT] SOURCES... DEPS ...): a GoogleTest executable.
 function(coplanar_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "UNIT" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE ${COPLANAR_TEST_DEFINES})
   add_dependencies(${name} coplanar)
+  set(labels "")
+  if(ARG_UNIT)
+    set(labels unit)
+    add_dependencies(unit_tests ${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES LABELS "${labels}")
 endfunction()
 
 file(GLOB COPLANAR_TEST_DIRS CONFIGURE_DEPENDS

@@ -1,3 +1,3 @@
-coplanar_add_test(test_render
+coplanar_add_test(test_render UNIT
   SOURCES animation_test.cc overlay_test.cc
   DEPS coplanar_render coplanar_video opencv_imgcodecs)
