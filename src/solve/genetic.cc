@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "coplanar/core/error.h"
 #include "random.h"
@@ -107,6 +109,221 @@ std::string GeneticSummary::BriefReport() const {
   return s.str();
 }
 
+namespace {
+
+// One-point crossover at bit `cut` of the concatenated chromosome.
+void Crossover(const std::vector<GeneRange>& ranges, uint32_t* a, uint32_t* b,
+               int cut) {
+  int offset = 0;
+  for (size_t g = 0; g < ranges.size(); ++g) {
+    const int bits = ranges[g].bits;
+    if (cut <= offset) {
+      std::swap(a[g], b[g]);
+    } else if (cut < offset + bits) {
+      // Bits are numbered from the most significant one.
+      const int low = offset + bits - cut;  // bits below the cut
+      const uint32_t mask = (1u << low) - 1u;
+      const uint32_t ta = (a[g] & ~mask) | (b[g] & mask);
+      const uint32_t tb = (b[g] & ~mask) | (a[g] & mask);
+      a[g] = ta;
+      b[g] = tb;
+    }
+    offset += bits;
+  }
+}
+
+// One run of the search: the population (individual-major, genes codes
+// each) and its costs, the random stream, and in the summary the best
+// genes seen and the best ones distinct from them.
+class Evolution {
+ public:
+  Evolution(const GeneticCost& cost, const GeneticOptions& options,
+            std::vector<GeneRange> ranges, unsigned long long seed,
+            const GeneticDistinct& distinct, GeneticSummary* summary)
+      : cost_(cost),
+        options_(options),
+        ranges_(std::move(ranges)),
+        distinct_(distinct),
+        summary_(*summary),
+        rng_(seed),
+        n_(options.population_size),
+        genes_(static_cast<int>(ranges_.size())) {
+    for (const GeneRange& r : ranges_) total_bits_ += r.bits;
+    summary_.best.assign(genes_, 0.0);
+    summary_.best_cost = kInf;
+    summary_.second_cost = kInf;
+    second_.assign(genes_, 0.0);
+    decoded_.resize(genes_);
+  }
+
+  // The random first generation, evaluated and sorted.
+  void Populate() {
+    population_.resize(static_cast<size_t>(n_) * genes_);
+    costs_.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      for (int g = 0; g < genes_; ++g) {
+        population_[i * genes_ + g] = RandomCode(g);
+      }
+      costs_[i] = Evaluate(&population_[i * genes_]);
+    }
+    summary_.initial_cost = summary_.best_cost;
+    order_.resize(n_);
+    SortPopulation();
+    pool_size_ = options_.mating_pool_size > 0 ? options_.mating_pool_size : n_;
+    pool_.resize(pool_size_);
+    next_.resize(population_.size());
+    next_costs_.resize(n_);
+    child_a_.resize(genes_);
+    child_b_.resize(genes_);
+  }
+
+  // The next generation: the elites, then pairs of children of a
+  // tournament-chosen mating pool (crossover, mutation), evaluated.
+  void Breed() {
+    int filled = 0;
+    for (; filled < options_.elite_count; ++filled) {
+      const int src = order_[filled];
+      std::copy_n(&population_[src * genes_], genes_, &next_[filled * genes_]);
+      next_costs_[filled] = costs_[src];
+    }
+    // Mating pool.
+    for (int p = 0; p < pool_size_; ++p) pool_[p] = Tournament();
+    int p = 0;
+    while (filled < n_) {
+      if (p + 1 >= pool_size_) {
+        // Reshuffle the pool's order for the next pairs.
+        for (int i = pool_size_ - 1; i > 0; --i) {
+          std::swap(pool_[i], pool_[rng_.Below(i + 1)]);
+        }
+        p = 0;
+      }
+      const int ma = pool_[p++], pa = pool_[p++];
+      std::copy_n(&population_[ma * genes_], genes_, child_a_.data());
+      std::copy_n(&population_[pa * genes_], genes_, child_b_.data());
+      if (total_bits_ > 1 && rng_.Uniform() < options_.crossover_probability) {
+        Crossover(ranges_, child_a_.data(), child_b_.data(),
+                  1 + static_cast<int>(rng_.Below(total_bits_ - 1)));
+      }
+      Mutate(child_a_.data());
+      Mutate(child_b_.data());
+      std::copy_n(child_a_.data(), genes_, &next_[filled * genes_]);
+      next_costs_[filled] = Evaluate(child_a_.data());
+      ++filled;
+      if (filled < n_) {
+        std::copy_n(child_b_.data(), genes_, &next_[filled * genes_]);
+        next_costs_[filled] = Evaluate(child_b_.data());
+        ++filled;
+      }
+    }
+    population_.swap(next_);
+    costs_.swap(next_costs_);
+    SortPopulation();
+  }
+
+  // The summary's second-best genes, when a distinct one was seen.
+  void Finish() {
+    if (have_second_) {
+      summary_.second = second_;
+    } else {
+      summary_.second_cost = kInf;
+    }
+  }
+
+ private:
+  void Decode(const uint32_t* code, double* out) const {
+    for (int g = 0; g < genes_; ++g) {
+      const uint32_t c = options_.gray_code ? GrayToBinary(code[g]) : code[g];
+      const double top = static_cast<double>((1u << ranges_[g].bits) - 1u);
+      out[g] = ranges_[g].min + (ranges_[g].max - ranges_[g].min) * (c / top);
+    }
+  }
+
+  // By default genes apart by more than a tenth of a range are distinct.
+  bool IsDistinct(const double* a, const double* b) const {
+    if (distinct_) return distinct_(a, b);
+    for (int g = 0; g < genes_; ++g) {
+      if (std::abs(a[g] - b[g]) > 0.1 * (ranges_[g].max - ranges_[g].min)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // The cost of `code` (NaN = inf), kept as the best or the second best.
+  double Evaluate(const uint32_t* code) {
+    Decode(code, decoded_.data());
+    double c = cost_(decoded_.data());
+    ++summary_.evaluations;
+    if (std::isnan(c)) c = kInf;
+    if (c < summary_.best_cost) {
+      const bool was_best = std::isfinite(summary_.best_cost);
+      if (was_best && IsDistinct(summary_.best.data(), decoded_.data())) {
+        second_ = summary_.best;
+        summary_.second_cost = summary_.best_cost;
+        have_second_ = true;
+      } else if (have_second_ && !IsDistinct(second_.data(), decoded_.data())) {
+        have_second_ = false;
+        summary_.second_cost = kInf;
+      }
+      summary_.best.assign(decoded_.begin(), decoded_.end());
+      summary_.best_cost = c;
+    } else if (c < summary_.second_cost &&
+               IsDistinct(summary_.best.data(), decoded_.data())) {
+      second_.assign(decoded_.begin(), decoded_.end());
+      summary_.second_cost = c;
+      have_second_ = std::isfinite(c);
+    }
+    return c;
+  }
+  uint32_t RandomCode(int g) {
+    return static_cast<uint32_t>(rng_.Next() >> (64 - ranges_[g].bits));
+  }
+
+  void SortPopulation() {
+    std::iota(order_.begin(), order_.end(), 0);
+    std::stable_sort(order_.begin(), order_.end(),
+                     [&](int a, int b) { return costs_[a] < costs_[b]; });
+  }
+
+  int Tournament() {
+    int winner = static_cast<int>(rng_.Below(n_));
+    for (int t = 1; t < options_.tournament_size; ++t) {
+      const int other = static_cast<int>(rng_.Below(n_));
+      if (costs_[other] < costs_[winner]) winner = other;
+    }
+    return winner;
+  }
+
+  void Mutate(uint32_t* code) {
+    if (options_.mutation_probability <= 0.0) return;
+    for (int g = 0; g < genes_; ++g) {
+      for (int b = 0; b < ranges_[g].bits; ++b) {
+        if (rng_.Uniform() < options_.mutation_probability) code[g] ^= 1u << b;
+      }
+    }
+  }
+
+  const GeneticCost& cost_;
+  const GeneticOptions& options_;
+  const std::vector<GeneRange> ranges_;
+  const GeneticDistinct& distinct_;
+  GeneticSummary& summary_;
+  SplitMix64 rng_;
+  const int n_, genes_;
+  int total_bits_ = 0;
+  std::vector<double> second_;  // distinct from summary_.best
+  bool have_second_ = false;
+  std::vector<double> decoded_;
+  std::vector<uint32_t> population_, next_;
+  std::vector<double> costs_, next_costs_;
+  std::vector<int> order_;  // population by cost
+  int pool_size_ = 0;
+  std::vector<int> pool_;
+  std::vector<uint32_t> child_a_, child_b_;
+};
+
+}  // namespace
+
 GeneticSummary RunGenetic(const GeneticCost& cost, int num_genes,
                           const GeneticOptions& options,
                           unsigned long long seed,
@@ -131,129 +348,9 @@ GeneticSummary RunGenetic(const GeneticCost& cost, int num_genes,
                                 options.bits_per_gene}
                     : options.gene_ranges[g];
   }
-  int total_bits = 0;
-  for (const GeneRange& r : ranges) total_bits += r.bits;
-
-  SplitMix64 rng(seed);
-  const int n = options.population_size;
-  const int genes = num_genes;
-  using Codes = std::vector<uint32_t>;  // individual-major, genes each
-
-  auto decode = [&](const uint32_t* code, double* out) {
-    for (int g = 0; g < genes; ++g) {
-      const uint32_t c = options.gray_code ? GrayToBinary(code[g]) : code[g];
-      const double top = static_cast<double>((1u << ranges[g].bits) - 1u);
-      out[g] = ranges[g].min + (ranges[g].max - ranges[g].min) * (c / top);
-    }
-  };
-
-  auto default_distinct = [&](const double* a, const double* b) {
-    for (int g = 0; g < genes; ++g) {
-      if (std::abs(a[g] - b[g]) > 0.1 * (ranges[g].max - ranges[g].min)) {
-        return true;
-      }
-    }
-    return false;
-  };
-  auto is_distinct = [&](const double* a, const double* b) {
-    return distinct ? distinct(a, b) : default_distinct(a, b);
-  };
-
-  summary.best.assign(genes, 0.0);
-  summary.best_cost = kInf;
-  summary.second_cost = kInf;
-  std::vector<double> second(genes, 0.0);
-  bool have_second = false;
-  std::vector<double> decoded(genes);
-
-  auto evaluate = [&](const uint32_t* code) {
-    decode(code, decoded.data());
-    double c = cost(decoded.data());
-    ++summary.evaluations;
-    if (std::isnan(c)) c = kInf;
-    if (c < summary.best_cost) {
-      const bool was_best = std::isfinite(summary.best_cost);
-      if (was_best && is_distinct(summary.best.data(), decoded.data())) {
-        second = summary.best;
-        summary.second_cost = summary.best_cost;
-        have_second = true;
-      } else if (have_second && !is_distinct(second.data(), decoded.data())) {
-        have_second = false;
-        summary.second_cost = kInf;
-      }
-      summary.best.assign(decoded.begin(), decoded.end());
-      summary.best_cost = c;
-    } else if (c < summary.second_cost &&
-               is_distinct(summary.best.data(), decoded.data())) {
-      second.assign(decoded.begin(), decoded.end());
-      summary.second_cost = c;
-      have_second = std::isfinite(c);
-    }
-    return c;
-  };
-
-  auto random_code = [&](int g) {
-    return static_cast<uint32_t>(rng.Next() >> (64 - ranges[g].bits));
-  };
-
-  Codes population(static_cast<size_t>(n) * genes);
-  std::vector<double> costs(n);
-  for (int i = 0; i < n; ++i) {
-    for (int g = 0; g < genes; ++g) population[i * genes + g] = random_code(g);
-    costs[i] = evaluate(&population[i * genes]);
-  }
-  summary.initial_cost = summary.best_cost;
-
-  std::vector<int> order(n);
-  auto sort_population = [&]() {
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return costs[a] < costs[b]; });
-  };
-  sort_population();
-
-  const int pool_size =
-      options.mating_pool_size > 0 ? options.mating_pool_size : n;
-  std::vector<int> pool(pool_size);
-  Codes next(population.size());
-  std::vector<double> next_costs(n);
-  std::vector<uint32_t> child_a(genes), child_b(genes);
-
-  auto tournament = [&]() {
-    int winner = static_cast<int>(rng.Below(n));
-    for (int t = 1; t < options.tournament_size; ++t) {
-      const int other = static_cast<int>(rng.Below(n));
-      if (costs[other] < costs[winner]) winner = other;
-    }
-    return winner;
-  };
-  auto mutate = [&](uint32_t* code) {
-    if (options.mutation_probability <= 0.0) return;
-    for (int g = 0; g < genes; ++g) {
-      for (int b = 0; b < ranges[g].bits; ++b) {
-        if (rng.Uniform() < options.mutation_probability) code[g] ^= 1u << b;
-      }
-    }
-  };
-  // One-point crossover at bit `cut` of the concatenated chromosome.
-  auto crossover = [&](uint32_t* a, uint32_t* b, int cut) {
-    int offset = 0;
-    for (int g = 0; g < genes; ++g) {
-      const int bits = ranges[g].bits;
-      if (cut <= offset) {
-        std::swap(a[g], b[g]);
-      } else if (cut < offset + bits) {
-        // Bits are numbered from the most significant one.
-        const int low = offset + bits - cut;  // bits below the cut
-        const uint32_t mask = (1u << low) - 1u;
-        const uint32_t ta = (a[g] & ~mask) | (b[g] & mask);
-        const uint32_t tb = (b[g] & ~mask) | (a[g] & mask);
-        a[g] = ta;
-        b[g] = tb;
-      }
-      offset += bits;
-    }
-  };
+  Evolution evolution(cost, options, std::move(ranges), seed, distinct,
+                      &summary);
+  evolution.Populate();
 
   double last_best = summary.best_cost;
   int stall = 0;
@@ -264,45 +361,7 @@ GeneticSummary RunGenetic(const GeneticCost& cost, int num_genes,
       summary.termination = GeneticTermination::kCostThreshold;
       break;
     }
-    // Elites.
-    int filled = 0;
-    for (; filled < options.elite_count; ++filled) {
-      const int src = order[filled];
-      std::copy_n(&population[src * genes], genes, &next[filled * genes]);
-      next_costs[filled] = costs[src];
-    }
-    // Mating pool.
-    for (int p = 0; p < pool_size; ++p) pool[p] = tournament();
-    int p = 0;
-    while (filled < n) {
-      if (p + 1 >= pool_size) {
-        // Reshuffle the pool's order for the next pairs.
-        for (int i = pool_size - 1; i > 0; --i) {
-          std::swap(pool[i], pool[rng.Below(i + 1)]);
-        }
-        p = 0;
-      }
-      const int ma = pool[p++], pa = pool[p++];
-      std::copy_n(&population[ma * genes], genes, child_a.data());
-      std::copy_n(&population[pa * genes], genes, child_b.data());
-      if (total_bits > 1 && rng.Uniform() < options.crossover_probability) {
-        crossover(child_a.data(), child_b.data(),
-                  1 + static_cast<int>(rng.Below(total_bits - 1)));
-      }
-      mutate(child_a.data());
-      mutate(child_b.data());
-      std::copy_n(child_a.data(), genes, &next[filled * genes]);
-      next_costs[filled] = evaluate(child_a.data());
-      ++filled;
-      if (filled < n) {
-        std::copy_n(child_b.data(), genes, &next[filled * genes]);
-        next_costs[filled] = evaluate(child_b.data());
-        ++filled;
-      }
-    }
-    population.swap(next);
-    costs.swap(next_costs);
-    sort_population();
+    evolution.Breed();
     summary.generations = generation;
 
     const double gain = last_best - summary.best_cost;
@@ -322,11 +381,7 @@ GeneticSummary RunGenetic(const GeneticCost& cost, int num_genes,
       break;
     }
   }
-  if (have_second) {
-    summary.second = second;
-  } else {
-    summary.second_cost = kInf;
-  }
+  evolution.Finish();
   return summary;
 }
 
