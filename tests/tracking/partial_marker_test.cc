@@ -221,7 +221,9 @@ TEST(PartialMarker, WholeMarkersNearAFitCentreCarryTheirDiscFit) {
     EXPECT_EQ(a[i].fit.ok, is_near) << i;
     EXPECT_FALSE(b[i].fit.ok) << i;
     EXPECT_EQ(a[i].pixel, b[i].pixel);
-    if (is_near) EXPECT_LT((a[i].fit.pixel - near).norm(), 0.3);
+    if (is_near) {
+      EXPECT_LT((a[i].fit.pixel - near).norm(), 0.3);
+    }
   }
 }
 
