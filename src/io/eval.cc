@@ -47,9 +47,7 @@ void CountCoverage(int truth_frames,
                    const std::vector<std::pair<int, int>>& pairs,
                    const LegJoints& joints, LegMetrics* out) {
   LegMetrics& m = *out;
-  const auto& t_joints = joints.truth;
-  const auto& e_joints = joints.estimate;
-  const size_t nj = t_joints.size();
+  const size_t nj = joints.truth.size();
   // A frame absent from the estimate is not reconstructed.
   std::map<int, int> estimate_row;
   for (const auto& [ti, ei] : pairs) estimate_row[ti] = ei;
@@ -59,8 +57,9 @@ void CountCoverage(int truth_frames,
     const int ei = it->second;
     bool all = true, measured = true;
     for (size_t j = 0; j < nj; ++j) {
-      all = all && e_joints[j]->camera[ei].allFinite();
-      measured = measured && e_joints[j]->source[ei] == PointSource::kMeasured;
+      all = all && joints.estimate[j]->camera[ei].allFinite();
+      measured =
+          measured && joints.estimate[j]->source[ei] == PointSource::kMeasured;
     }
     if (!all) continue;
     ++m.frames_reconstructed;
@@ -81,17 +80,15 @@ void AlignedPointError(const std::vector<std::pair<int, int>>& pairs,
                        const LegJoints& joints, const EvalOptions& options,
                        LegMetrics* out) {
   LegMetrics& m = *out;
-  const auto& t_joints = joints.truth;
-  const auto& e_joints = joints.estimate;
-  const size_t nj = t_joints.size();
+  const size_t nj = joints.truth.size();
   std::vector<Eigen::Vector3d> src, dst;
   for (const auto& [ti, ei] : pairs) {
     for (size_t j = 0; j < nj; ++j) {
-      const Eigen::Vector3d& t = t_joints[j]->camera[ti];
-      const Eigen::Vector3d& e = e_joints[j]->camera[ei];
+      const Eigen::Vector3d& t = joints.truth[j]->camera[ti];
+      const Eigen::Vector3d& e = joints.estimate[j]->camera[ei];
       if (!t.allFinite() || !e.allFinite()) continue;
       if (options.measured_only &&
-          e_joints[j]->source[ei] != PointSource::kMeasured) {
+          joints.estimate[j]->source[ei] != PointSource::kMeasured) {
         continue;
       }
       src.push_back(e);
@@ -129,9 +126,7 @@ void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
                     const LegJoints& joints, const EvalOptions& options,
                     LegMetrics* out) {
   LegMetrics& m = *out;
-  const auto& t_joints = joints.truth;
-  const auto& e_joints = joints.estimate;
-  const size_t nj = t_joints.size();
+  const size_t nj = joints.truth.size();
   if (nj >= 3) {
     double sq = 0, bias = 0, worst = 0;
     int n = 0;
@@ -139,17 +134,17 @@ void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
       if (options.measured_only) {
         bool measured = true;
         for (size_t j = 0; j < nj; ++j) {
-          measured =
-              measured && e_joints[j]->source[ei] == PointSource::kMeasured;
+          measured = measured &&
+                     joints.estimate[j]->source[ei] == PointSource::kMeasured;
         }
         if (!measured) continue;
       }
-      const double t =
-          KneeFlexionDeg(t_joints[0]->camera[ti], t_joints[1]->camera[ti],
-                         t_joints[2]->camera[ti]);
-      const double e =
-          KneeFlexionDeg(e_joints[0]->camera[ei], e_joints[1]->camera[ei],
-                         e_joints[2]->camera[ei]);
+      const double t = KneeFlexionDeg(joints.truth[0]->camera[ti],
+                                      joints.truth[1]->camera[ti],
+                                      joints.truth[2]->camera[ti]);
+      const double e = KneeFlexionDeg(joints.estimate[0]->camera[ei],
+                                      joints.estimate[1]->camera[ei],
+                                      joints.estimate[2]->camera[ei]);
       if (!std::isfinite(t) || !std::isfinite(e)) continue;
       const double err = e - t;
       sq += err * err;
