@@ -97,6 +97,9 @@ extern "C" void RecordSignal(int signal) {
 
 int RegisterInterruptCleanup(const std::string& path, char kind) {
   if (path.size() >= PATH_MAX) return -1;
+  // Something to undo again: a new run (a library caller's second output
+  // folder) is interruptible like the first.
+  g_committed = 0;
   for (int i = 0; i < 16; ++i) {
     if (g_cleanup[i].used) continue;
     std::memcpy(g_cleanup[i].path, path.c_str(), path.size() + 1);

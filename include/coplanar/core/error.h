@@ -62,7 +62,8 @@ void HoldInterruptCleanup(bool hold);
 // Called by the folder swap the moment the new result is in place (held:
 // no cleanup runs meanwhile). From then on a signal no longer stops the
 // run: the exit status says what the folder holds (0: the new result;
-// 130/143: the previous one, untouched).
+// 130/143: the previous one, untouched), until the next
+// RegisterInterruptCleanup (a new run in the same process).
 void MarkResultCommitted();
 // The recorded signal, 0 when none arrived.
 int InterruptSignal();
