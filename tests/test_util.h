@@ -45,15 +45,10 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs the built `coplanar` binary with `args` (a shell-quoted string).
-inline CommandResult RunCoplanar(const std::string& args) {
-#ifdef COPLANAR_BINARY
-  std::string command = std::string(COPLANAR_BINARY) + " " + args + " 2>&1";
-#else
-  std::string command = "coplanar " + args + " 2>&1";
-#endif
+// Runs `command` in the shell; stdout and stderr together.
+inline CommandResult RunShell(const std::string& command) {
   CommandResult result{-1, ""};
-  FILE* pipe = ::popen(command.c_str(), "r");
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
   if (!pipe) return result;
   std::array<char, 4096> buffer;
   size_t n;
@@ -63,6 +58,15 @@ inline CommandResult RunCoplanar(const std::string& args) {
   int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+// Runs the built `coplanar` binary with `args` (a shell-quoted string).
+inline CommandResult RunCoplanar(const std::string& args) {
+#ifdef COPLANAR_BINARY
+  return RunShell(std::string(COPLANAR_BINARY) + " " + args);
+#else
+  return RunShell("coplanar " + args);
+#endif
 }
 
 inline std::string ReadText(const std::string& path) {

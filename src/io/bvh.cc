@@ -56,6 +56,14 @@ std::string Num(double v) {
   return b;
 }
 
+// Nine decimals: readers take the frame rate as 1 / frame time, and six
+// would make 30 fps 30.0003 (29.97 fps 29.9700 instead of 29.9700030).
+std::string FrameTime(double seconds) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9f", seconds);
+  return b;
+}
+
 double MeanLength(const JointTrajectory* a, const JointTrajectory* b, int n) {
   double sum = 0;
   int count = 0;
@@ -106,7 +114,7 @@ void WriteBvh(const std::string& path, const Trajectories3D& t,
         << "      }\n    }\n  }\n";
   }
   out << "}\nMOTION\nFrames: " << n
-      << "\nFrame Time: " << Num(options.frame_time_s) << "\n";
+      << "\nFrame Time: " << FrameTime(options.frame_time_s) << "\n";
   // A frame is usable for a leg when its three joints are finite; others
   // take the nearest usable frame's pose.
   auto usable = [&](const Leg& leg, int i) {

@@ -113,33 +113,9 @@ Bvh ParseBvh(const std::string& path) {
   return b;
 }
 
-Trajectories3D WorldWalk(int frames, double fps) {
-  Trajectories3D t = testing::MakeWalk(frames, fps);
-  // The walk in a y-up frame, legs apart along z, with a knee flexion that
-  // also turns the shank out of the thigh's plane a little.
-  for (JointTrajectory& j : t.joints) {
-    j.world.resize(frames);
-    for (int i = 0; i < frames; ++i) {
-      const Eigen::Vector3d c = j.camera[i];
-      j.world[i] = Eigen::Vector3d(c.x(), 1.0 - c.y(), c.z() - 3.1);
-      if (j.joint == "ankle") j.world[i].z() += 0.03 * std::sin(0.2 * i);
-    }
-  }
-  return t;
-}
-
 TEST(WriteBvh, JointPositionsRecomputedFromTheFileMatchThePoints) {
   const double fps = 50;
-  Trajectories3D t = WorldWalk(40, fps);
-  // Rigid shanks: re-place the ankle at the shank's length.
-  for (const std::string leg : {"right", "left"}) {
-    JointTrajectory* k = t.Find(leg, "knee");
-    JointTrajectory* a = t.Find(leg, "ankle");
-    for (int i = 0; i < 40; ++i) {
-      a->world[i] =
-          k->world[i] + 0.42 * (a->world[i] - k->world[i]).normalized();
-    }
-  }
+  Trajectories3D t = testing::MakeWorldWalk(40, fps);
   t.Find("left", "knee")->world[7] = Eigen::Vector3d::Constant(NAN);  // a gap
   testing::TempDir dir("bvh");
   BvhOptions o;

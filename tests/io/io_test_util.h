@@ -4,6 +4,7 @@
 // plane at depth ~3 m. Camera frame, metres.
 #include <Eigen/Core>
 #include <cmath>
+#include <string>
 
 #include "coplanar/core/trajectories.h"
 
@@ -54,6 +55,30 @@ inline Trajectories3D MakeWalk(int frames, double fps = 30.0,
 inline double WalkKneeFlexionDeg(double time_s, bool right) {
   const double phase = right ? 0.0 : M_PI;
   return (0.6 + 0.5 * std::sin(2 * M_PI * time_s + phase + 1.0)) * 180.0 / M_PI;
+}
+
+// MakeWalk in a y-up world frame (JointTrajectory::world), legs apart along
+// z, with a knee flexion that also turns the shank out of the thigh's plane
+// a little; rigid links (shank 0.42), as a BVH skeleton can hold them.
+inline Trajectories3D MakeWorldWalk(int frames, double fps) {
+  Trajectories3D t = MakeWalk(frames, fps);
+  for (JointTrajectory& j : t.joints) {
+    j.world.resize(frames);
+    for (int i = 0; i < frames; ++i) {
+      const Eigen::Vector3d c = j.camera[i];
+      j.world[i] = Eigen::Vector3d(c.x(), 1.0 - c.y(), c.z() - 3.1);
+      if (j.joint == "ankle") j.world[i].z() += 0.03 * std::sin(0.2 * i);
+    }
+  }
+  for (const std::string leg : {"right", "left"}) {
+    const JointTrajectory* k = t.Find(leg, "knee");
+    JointTrajectory* a = t.Find(leg, "ankle");
+    for (int i = 0; i < frames; ++i) {
+      a->world[i] =
+          k->world[i] + 0.42 * (a->world[i] - k->world[i]).normalized();
+    }
+  }
+  return t;
 }
 
 }  // namespace coplanar::testing
