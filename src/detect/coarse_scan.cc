@@ -1,6 +1,7 @@
 // The coarse colour scan: every step-th pixel through the look-up table,
 // runs of set samples per row joined into components (see detector.h).
 #include <algorithm>
+#include <cstdlib>
 #include <vector>
 
 #include "detector_impl.h"
@@ -26,7 +27,43 @@ int FindRoot(std::vector<Run>& runs, int i) {
 
 }  // namespace
 
-void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
+const MarkerDetector::Impl::ChromaTable& MarkerDetector::Impl::ChromaTableFor(
+    const FramePixels& pixels) const {
+  std::lock_guard<std::mutex> lock(chroma_mutex);
+  ChromaTable& table = chroma_tables[pixels.colour_key()];
+  if (table.bits.empty()) {
+    table.bits.assign(size_t{1} << 16, 0);
+    table.grey_reach = 128;
+    pixels.ForEachColour([&](int u, int v, const std::uint8_t* bgr) {
+      std::uint8_t bits = 0;
+      for (int k = 0; k < 256; ++k, bgr += 3) {
+        bits |= lut[LutIndex(bgr[0], bgr[1], bgr[2])];
+      }
+      table.bits[(u << 8) | v] = bits;
+      if (bits) {
+        table.grey_reach = std::min(
+            table.grey_reach, std::max(std::abs(u - 128), std::abs(v - 128)));
+      }
+    });
+  }
+  return table;
+}
+
+namespace {
+
+// Whether the n chroma pairs u[k], v[k] all lie nearer grey than `reach`
+// in both u and v (branch-free: the compiler vectorises it).
+bool NearGrey(const std::uint8_t* u, const std::uint8_t* v, int n, int reach) {
+  int far = 0;
+  for (int k = 0; k < n; ++k) {
+    far |= (std::abs(u[k] - 128) >= reach) | (std::abs(v[k] - 128) >= reach);
+  }
+  return far == 0;
+}
+
+}  // namespace
+
+void MarkerDetector::Impl::CoarseScan(FramePixels* pixels, const cv::Rect& rect,
                                       unsigned leg_bits, double prior_radius,
                                       const FitZone& fit_whole,
                                       std::vector<Detection>* out,
@@ -34,6 +71,16 @@ void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
   const int cols = (rect.width + step - 1) / step;
   const int rows = (rect.height + step - 1) / step;
   if (cols <= 0 || rows <= 0) return;
+  // From the decoder's planes where the frame has them: the chroma table
+  // first, the BGR table only for samples it passes (converted then).
+  FramePixels::Yuv420 yuv;
+  const bool from_yuv = pixels->Planes(&yuv);
+  const ChromaTable* chroma = from_yuv ? &ChromaTableFor(*pixels) : nullptr;
+  // Samples on every chroma pair (step 2 from an even column): runs of
+  // kGreyRun are tested at once.
+  constexpr int kGreyRun = 16;
+  const bool runs_of_grey = from_yuv && step == 2 && rect.x % 2 == 0;
+  const cv::Mat* bgr = from_yuv ? nullptr : &pixels->Bgr(rect);
   const int num_legs = static_cast<int>(markers.legs.size());
   // Classify the samples row by row and collect runs per leg; the marker
   // colours are rare in a frame, so labelling runs (union-find with 8-
@@ -45,13 +92,38 @@ void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
   const std::uint8_t* table = lut.data();
   const int stride = 3 * step;
   for (int j = 0; j < rows; ++j) {
-    const std::uint8_t* src =
-        bgr.ptr<std::uint8_t>(rect.y + j * step) + 3 * rect.x;
+    const int y = rect.y + j * step;
     std::uint8_t any = 0;
-    for (int i = 0; i < cols; ++i, src += stride) {
-      const std::uint8_t b = table[LutIndex(src[0], src[1], src[2])] & leg_bits;
-      row_bits[i] = b;
-      any |= b;
+    if (from_yuv) {
+      const std::uint8_t* u =
+          yuv.u + static_cast<ptrdiff_t>(y / 2) * yuv.u_stride;
+      const std::uint8_t* v =
+          yuv.v + static_cast<ptrdiff_t>(y / 2) * yuv.v_stride;
+      for (int i = 0, x = rect.x; i < cols; ++i, x += step) {
+        if (runs_of_grey && i % kGreyRun == 0 && i + kGreyRun <= cols &&
+            NearGrey(u + x / 2, v + x / 2, kGreyRun, chroma->grey_reach)) {
+          std::fill(&row_bits[i], &row_bits[i] + kGreyRun, 0);
+          i += kGreyRun - 1;
+          x += (kGreyRun - 1) * step;
+          continue;
+        }
+        std::uint8_t b = chroma->bits[(u[x / 2] << 8) | v[x / 2]] & leg_bits;
+        if (b) {
+          const std::uint8_t* p =
+              pixels->Bgr(cv::Rect(x, y, 1, 1)).ptr<std::uint8_t>(y) + 3 * x;
+          b = table[LutIndex(p[0], p[1], p[2])] & leg_bits;
+        }
+        row_bits[i] = b;
+        any |= b;
+      }
+    } else {
+      const std::uint8_t* src = bgr->ptr<std::uint8_t>(y) + 3 * rect.x;
+      for (int i = 0; i < cols; ++i, src += stride) {
+        const std::uint8_t b =
+            table[LutIndex(src[0], src[1], src[2])] & leg_bits;
+        row_bits[i] = b;
+        any |= b;
+      }
     }
     for (int l = 0; l < num_legs; ++l) {
       std::vector<Run>& r = runs[l];
@@ -118,7 +190,7 @@ void MarkerDetector::Impl::CoarseScan(const cv::Mat& bgr, const cv::Rect& rect,
       const int y0 = rect.y + b.y0 * step - step;
       const int x1 = rect.x + (b.x1 + 1) * step + step;
       const int y1 = rect.y + (b.y1 + 1) * step + step;
-      Refine(bgr, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius,
+      Refine(pixels, l, cv::Rect(x0, y0, x1 - x0, y1 - y0), prior_radius,
              fit_whole, out, stats);
     }
   }

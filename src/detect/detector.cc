@@ -176,11 +176,21 @@ std::vector<Detection> MarkerDetector::Detect(
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     throw std::invalid_argument("MarkerDetector::Detect: need a CV_8UC3 image");
   }
+  FramePixels pixels(bgr);
+  return Detect(&pixels, windows, stats);
+}
+
+std::vector<Detection> MarkerDetector::Detect(
+    FramePixels* pixels, const std::vector<SearchWindow>* windows,
+    DetectStats* stats) const {
+  if (!pixels || pixels->empty()) {
+    throw std::invalid_argument("MarkerDetector::Detect: empty frame");
+  }
   std::vector<Detection> out;
-  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect image(0, 0, pixels->width(), pixels->height());
   if (!windows) {
     const unsigned all = (1u << impl_->markers.legs.size()) - 1;
-    impl_->CoarseScan(bgr, image, all, 0.0, {}, &out, stats);
+    impl_->CoarseScan(pixels, image, all, 0.0, {}, &out, stats);
   } else {
     for (const SearchWindow& w : *windows) {
       if (w.leg < 0 || w.leg >= static_cast<int>(impl_->markers.legs.size())) {
@@ -189,7 +199,7 @@ std::vector<Detection> MarkerDetector::Detect(
       const cv::Rect r = w.rect & image;
       if (r.empty()) continue;
       const Impl::FitZone zone{w.fit_centre, w.fit_whole_px};
-      impl_->CoarseScan(bgr, r, 1u << w.leg, w.radius_px, zone, &out, stats);
+      impl_->CoarseScan(pixels, r, 1u << w.leg, w.radius_px, zone, &out, stats);
     }
   }
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {

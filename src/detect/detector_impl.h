@@ -8,6 +8,8 @@
 //  - blob_measures.cc: the outline deficit and the centroid's sd.
 #include <array>
 #include <cstdint>
+#include <map>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -54,6 +56,22 @@ struct MarkerDetector::Impl {
   int step = 1;
   double min_area = 0, max_area = 0;
   std::vector<std::uint8_t> lut;  // bit l set: inside leg l's HSV range
+  // Per colour conversion (FramePixels::colour_key): for each chroma pair
+  // (u << 8 | v), the legs whose table bit some luma sets (the OR of lut
+  // over the 256 BGR colours of that pair). A sample whose chroma has no
+  // bit is outside every leg's colour at any brightness: the coarse scan
+  // skips it without converting it; the others are converted and looked
+  // up in `lut` as before, so the scan finds the same samples.
+  // `grey_reach`: every chroma pair with a bit lies at least this far from
+  // grey (128, 128) in u or in v, so a run of samples all nearer is
+  // skipped at once.
+  struct ChromaTable {
+    std::vector<std::uint8_t> bits;  // by u << 8 | v
+    int grey_reach = 0;
+  };
+  mutable std::mutex chroma_mutex;
+  mutable std::map<long, ChromaTable> chroma_tables;
+  const ChromaTable& ChromaTableFor(const FramePixels& pixels) const;
 
   // Whole-looking blobs within `radius` of `centre` get their disc fit
   // too (see SearchWindow::fit_whole_px).
@@ -61,17 +79,19 @@ struct MarkerDetector::Impl {
     Eigen::Vector2d centre{0, 0};
     double radius = 0;
   };
-  void CoarseScan(const cv::Mat& bgr, const cv::Rect& rect, unsigned leg_bits,
+  // The frame's pixels are converted where read (FramePixels::Bgr(rect)):
+  // the scanned rectangle, then each blob's threshold ROI.
+  void CoarseScan(FramePixels* pixels, const cv::Rect& rect, unsigned leg_bits,
                   double prior_radius, const FitZone& fit_whole,
                   std::vector<Detection>* out, DetectStats* stats) const;
   // Full-resolution analysis of the blobs of `leg` around `seed`.
-  void Refine(const cv::Mat& bgr, int leg, const cv::Rect& seed,
+  void Refine(FramePixels* pixels, int leg, const cv::Rect& seed,
               double prior_radius, const FitZone& fit_whole,
               std::vector<Detection>* out, DetectStats* stats) const;
   // Refine's steps. Threshold: the leg's exact HSV mask around `seed`,
   // grown while a blob touching the seed runs into the ROI's side; its
   // components (OpenCV's labels and stats); returns their count + 1.
-  int Threshold(const cv::Mat& bgr, int leg, const cv::Rect& seed,
+  int Threshold(FramePixels* pixels, int leg, const cv::Rect& seed,
                 cv::Rect* roi, cv::Mat* labels, cv::Mat* comp_stats) const;
   // The weights of component c (box `box`, image pixels) of the ROI.
   void Weigh(const cv::Mat& bgr, int leg, const cv::Rect& roi,

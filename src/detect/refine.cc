@@ -77,11 +77,11 @@ OutlineFit MarkerDetector::Impl::FitOutline(
   return out;
 }
 
-int MarkerDetector::Impl::Threshold(const cv::Mat& bgr, int leg,
+int MarkerDetector::Impl::Threshold(FramePixels* pixels, int leg,
                                     const cv::Rect& seed, cv::Rect* roi_out,
                                     cv::Mat* labels,
                                     cv::Mat* comp_stats) const {
-  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect image(0, 0, pixels->width(), pixels->height());
   const HsvRange& range = markers.legs[leg].colour;
   const int margin = options.refine_margin_px;
   cv::Rect roi = cv::Rect(seed.x - margin, seed.y - margin,
@@ -92,6 +92,7 @@ int MarkerDetector::Impl::Threshold(const cv::Mat& bgr, int leg,
   int n = 0;
   for (int attempt = 0;; ++attempt) {
     mask.create(roi.height, roi.width, CV_8U);
+    const cv::Mat& bgr = pixels->Bgr(roi);
     for (int y = 0; y < roi.height; ++y) {
       const std::uint8_t* p = bgr.ptr<std::uint8_t>(roi.y + y) + 3 * roi.x;
       std::uint8_t* q = mask.ptr<std::uint8_t>(y);
@@ -354,15 +355,16 @@ void AddUnique(const Detection& d, std::vector<Detection>* out) {
 
 }  // namespace
 
-void MarkerDetector::Impl::Refine(const cv::Mat& bgr, int leg,
+void MarkerDetector::Impl::Refine(FramePixels* pixels, int leg,
                                   const cv::Rect& seed, double prior_radius,
                                   const FitZone& fit_whole,
                                   std::vector<Detection>* out,
                                   DetectStats* stats) const {
-  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect image(0, 0, pixels->width(), pixels->height());
   cv::Rect roi;
   cv::Mat labels, comp_stats;
-  const int n = Threshold(bgr, leg, seed, &roi, &labels, &comp_stats);
+  const int n = Threshold(pixels, leg, seed, &roi, &labels, &comp_stats);
+  const cv::Mat& bgr = pixels->Bgr(roi);  // converted by Threshold
   for (int c = 1; c < n; ++c) {
     const int* st = comp_stats.ptr<int>(c);
     const cv::Rect box(roi.x + st[cv::CC_STAT_LEFT],

@@ -117,7 +117,12 @@ std::string TrackReport::ToString() const {
     << tracker.refused_partial << " partly hidden blobs and "
     << tracker.refused_geometry << " blobs off the chain refused\n";
   s << "search: " << full_frame_searches << " full frames, " << window_searches
-    << " in windows\n";
+    << " in windows";
+  if (converted_fraction > 0) {
+    s << "; " << std::fixed << std::setprecision(1) << 100 * converted_fraction
+      << " % of the pixels converted to BGR";
+  }
+  s << "\n";
   const double total = seconds_decode + seconds_detect + seconds_track;
   s << std::setprecision(2) << "time: decode " << seconds_decode
     << " s, detect " << seconds_detect << " s, track " << seconds_track << " s";
@@ -184,6 +189,8 @@ TrackVideoResult TrackVideo(const std::string& video_path,
   VideoReaderOptions reader_options;
   reader_options.threads = options.decode_threads;
   reader_options.allow_truncated = options.allow_truncated;
+  // The detector converts only what it reads (its windows) to BGR.
+  reader_options.bgr_on_demand = true;
   VideoReader reader(video_path, reader_options);
   MarkerDetector detector(options.markers, options.detect);
   MarkerTracker tracker(options.markers, options.track);
@@ -210,10 +217,12 @@ TrackVideoResult TrackVideo(const std::string& video_path,
     const auto t1 = Clock::now();
     bool full = true;
     if (options.search_windows) {
-      windows = tracker.SearchWindows(frame.bgr.cols, frame.bgr.rows, &full);
+      windows = tracker.SearchWindows(frame.pixels.width(),
+                                      frame.pixels.height(), &full);
     }
     const std::vector<Detection> detections =
-        detector.Detect(frame.bgr, full ? nullptr : &windows);
+        detector.Detect(&frame.pixels, full ? nullptr : &windows);
+    result.converted_fraction += frame.pixels.converted_fraction();
     (full ? report.full_frame_searches : report.window_searches)++;
     const auto t2 = Clock::now();
     const TrackerFrame& current = tracker.Update(detections);
@@ -232,10 +241,14 @@ TrackVideoResult TrackVideo(const std::string& video_path,
     result.seconds_detect += Seconds(t1, t2);
     result.seconds_track += Seconds(t2, t3);
     if (tracks.image_width == 0) {
-      tracks.image_width = frame.bgr.cols;
-      tracks.image_height = frame.bgr.rows;
+      tracks.image_width = frame.pixels.width();
+      tracks.image_height = frame.pixels.height();
     }
-    if (on_frame) on_frame(frame, tracks);
+    if (on_frame) {
+      frame.bgr = frame.pixels.Bgr();  // the whole frame for the caller
+      on_frame(frame, tracks);
+      frame.bgr.release();
+    }
     if (progress) progress->Update(row + 1);
   }
   // Joints back in the last frames, confirmed at the end (with backfill).
@@ -267,6 +280,8 @@ TrackVideoResult TrackVideo(const std::string& video_path,
   report.seconds_decode = result.seconds_decode;
   report.seconds_detect = result.seconds_detect;
   report.seconds_track = result.seconds_track;
+  if (report.frames > 0) result.converted_fraction /= report.frames;
+  report.converted_fraction = result.converted_fraction;
 
   ReportLegsFound(video_path, options.markers, tracker, tracks.num_frames(),
                   &report);

@@ -16,9 +16,11 @@
 #include <thread>
 #include <vector>
 
+#include "bgr_converter.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/progress.h"
 #include "ffmpeg_util.h"
+#include "frame_pixels_source.h"
 
 extern "C" {
 #include <libavutil/cpu.h>
@@ -75,10 +77,7 @@ struct VideoReader::Impl {
   ffmpeg::CodecContextPtr codec;
   ffmpeg::FramePtr frame;
   ffmpeg::PacketPtr packet;
-  // One converter per horizontal band (fixed by the frame height, not the
-  // thread count, so the pixels are the same on every machine).
-  std::vector<ffmpeg::SwsPtr> sws;
-  std::vector<int> band_rows;  // first row of each band, plus the end
+  std::shared_ptr<BgrConverter> converter;  // made by Open()
   AVStream* stream = nullptr;
   int stream_index = -1;
   int coded_width = 0, coded_height = 0;
@@ -105,10 +104,6 @@ struct VideoReader::Impl {
   bool stop_producer = false;
   std::exception_ptr producer_error;
   std::thread producer;  // started by the first Read()
-  // sws state of the current context.
-  int sws_w = 0, sws_h = 0, sws_format = -1, sws_space = -1, sws_range = -1;
-  int chroma_shift_h = 1, planes = 3;
-  cv::Mat unrotated;  // conversion target when a rotation is applied
 
   [[noreturn]] void Fail(const std::string& problem) const {
     ThrowInputError(path, problem);
@@ -188,102 +183,10 @@ struct VideoReader::Impl {
     }
     if (stream->start_time != AV_NOPTS_VALUE) start_pts = stream->start_time;
     rotation = options.apply_rotation ? StreamRotation(stream) : 0;
+    converter = std::make_shared<BgrConverter>(path, rotation);
     frame = ffmpeg::AllocFrame();
     packet = ffmpeg::AllocPacket();
     if (!frame || !packet) Fail("out of memory allocating frames");
-  }
-
-  // Converts `frame` to BGR into `out` (not shared with other Mats).
-  void Convert(cv::Mat* out) {
-    const int w = frame->width, h = frame->height;
-    const int space = frame->colorspace;
-    const int range = frame->color_range == AVCOL_RANGE_JPEG ||
-                              frame->format == AV_PIX_FMT_YUVJ420P ||
-                              frame->format == AV_PIX_FMT_YUVJ422P ||
-                              frame->format == AV_PIX_FMT_YUVJ444P
-                          ? 1
-                          : 0;
-    if (sws.empty() || w != sws_w || h != sws_h ||
-        frame->format != sws_format || space != sws_space ||
-        range != sws_range) {
-      const AVPixFmtDescriptor* desc =
-          av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
-      const int align = desc ? 1 << desc->log2_chroma_h : 2;
-      // Bands of >= 96 rows, at most 16; a single band for odd layouts.
-      int bands = std::clamp(h / 96, 1, 16);
-      if (!desc ||
-          (desc->flags & (AV_PIX_FMT_FLAG_BITSTREAM | AV_PIX_FMT_FLAG_PAL)) ||
-          (desc->flags & AV_PIX_FMT_FLAG_HWACCEL)) {
-        bands = 1;
-      }
-      band_rows.assign(1, 0);
-      for (int b = 1; b < bands; ++b) {
-        band_rows.push_back((h * b / bands) / align * align);
-      }
-      band_rows.push_back(h);
-      sws.clear();
-      for (int b = 0; b < bands; ++b) {
-        const int rows = band_rows[b + 1] - band_rows[b];
-        SwsContext* ctx = sws_getContext(
-            w, rows, static_cast<AVPixelFormat>(frame->format), w, rows,
-            AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr, nullptr, nullptr);
-        if (!ctx) {
-          const char* name =
-              av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame->format));
-          Fail(std::string("cannot convert pixel format ") +
-               (name ? name : "unknown") + " to BGR");
-        }
-        int* inv_table = nullptr;
-        int* table = nullptr;
-        int src_range = 0, dst_range = 0, brightness = 0, contrast = 0,
-            saturation = 0;
-        if (sws_getColorspaceDetails(ctx, &inv_table, &src_range, &table,
-                                     &dst_range, &brightness, &contrast,
-                                     &saturation) >= 0) {
-          sws_setColorspaceDetails(ctx, sws_getCoefficients(space), range,
-                                   table, dst_range, brightness, contrast,
-                                   saturation);
-        }
-        sws.emplace_back(ctx);
-      }
-      sws_w = w, sws_h = h, sws_format = frame->format;
-      sws_space = space, sws_range = range;
-      chroma_shift_h = desc ? desc->log2_chroma_h : 1;
-      planes = desc ? av_pix_fmt_count_planes(
-                          static_cast<AVPixelFormat>(frame->format))
-                    : 1;
-    }
-    cv::Mat* target = rotation ? &unrotated : out;
-    if (target->u && target->u->refcount > 1) target->release();
-    target->create(h, w, CV_8UC3);
-    auto convert_band = [&](int b) {
-      const int y0 = band_rows[b], rows = band_rows[b + 1] - y0;
-      const uint8_t* src[4] = {nullptr, nullptr, nullptr, nullptr};
-      for (int p = 0; p < 4 && p < planes; ++p) {
-        const int shift = (p == 1 || p == 2) ? chroma_shift_h : 0;
-        src[p] = frame->data[p] +
-                 static_cast<ptrdiff_t>(y0 >> shift) * frame->linesize[p];
-      }
-      if (planes == 1 && frame->data[1]) src[1] = frame->data[1];  // palette
-      uint8_t* dst[4] = {target->ptr<uint8_t>(y0), nullptr, nullptr, nullptr};
-      int dst_stride[4] = {static_cast<int>(target->step[0]), 0, 0, 0};
-      sws_scale(sws[b].get(), src, frame->linesize, 0, rows, dst, dst_stride);
-    };
-    const int bands = static_cast<int>(sws.size());
-    if (bands == 1) {
-      convert_band(0);
-    } else {
-      cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
-        for (int b = r.start; b < r.end; ++b) convert_band(b);
-      });
-    }
-    if (rotation) {
-      if (out->u && out->u->refcount > 1) out->release();
-      const int code = rotation == 90    ? cv::ROTATE_90_CLOCKWISE
-                       : rotation == 180 ? cv::ROTATE_180
-                                         : cv::ROTATE_90_COUNTERCLOCKWISE;
-      cv::rotate(unrotated, *out, code);
-    }
   }
 
   double FrameTime() {
@@ -364,12 +267,49 @@ struct VideoReader::Impl {
     return true;
   }
 
-  // Converts the decoded `frame` into `out` and stamps it.
+  // Converts the decoded `frame` into `out` (or hands it to out->pixels)
+  // and stamps it.
   void Deliver(VideoFrame* out) {
-    Convert(&out->bgr);
+    if (options.bgr_on_demand) {
+      KeepForPixels(&out->pixels);
+    } else {
+      converter->Convert(frame.get(), &out->bgr);
+    }
     out->index = frames_read++;
     out->time_s = FrameTime();
     av_frame_unref(frame.get());
+  }
+
+  // Moves the decoded `frame` into `pixels` (its tiles all unconverted),
+  // reusing its buffers when no one else holds them.
+  void KeepForPixels(FramePixels* pixels) {
+    std::shared_ptr<FramePixels::Source>& source = pixels->source_;
+    if (!source || source.use_count() > 1) {
+      source = std::make_shared<FramePixels::Source>();
+      source->frame = ffmpeg::AllocFrame();
+      if (!source->frame) Fail("out of memory allocating frames");
+    }
+    FramePixels::Source& s = *source;
+    av_frame_unref(s.frame.get());
+    av_frame_move_ref(s.frame.get(), frame.get());
+    s.converter = converter;
+    const int w = s.frame->width, h = s.frame->height;
+    if (converter->CanConvertRegions(s.frame.get())) {
+      using Source = FramePixels::Source;
+      s.tiles_x = (w + Source::kTileWidth - 1) / Source::kTileWidth;
+      s.tiles =
+          s.tiles_x * ((h + Source::kTileHeight - 1) / Source::kTileHeight);
+      s.done.assign(static_cast<size_t>(s.tiles), 0);
+      cv::Mat& bgr = pixels->bgr_;
+      if (bgr.u && bgr.u->refcount > 1) bgr.release();
+      bgr.create(h, w, CV_8UC3);
+    } else {
+      s.tiles_x = s.tiles = 0;
+      s.done.clear();
+    }
+    s.done_tiles = 0;
+    s.all_done = false;
+    pixels->converted_px_ = 0;
   }
 
   // The prefetch thread: decodes into the queue until the end, an error

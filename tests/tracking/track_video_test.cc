@@ -168,6 +168,65 @@ TEST_F(TrackVideoTest, PartlyCoveredMarkersTakeNoClutter) {
   }
 }
 
+// Frames converted to BGR only where the detector reads them (the
+// chroma-table scan, the blobs' surroundings; what TrackVideo uses) give
+// exactly the detections of the whole converted frame, full frame and in
+// windows, with and without partial-marker fits, clutter included.
+TEST_F(TrackVideoTest, DetectionsOnDemandEqualThoseOfTheWholeFrame) {
+  for (const auto& [name, clip] : clips_) {
+    for (const bool fit_partial : {false, true}) {
+      DetectOptions detect;
+      detect.fit_partial = fit_partial;
+      const MarkerDetector detector(MarkerSet::Default(), detect);
+      VideoReaderOptions lazy;
+      lazy.bgr_on_demand = true;
+      VideoReader whole(clip.dir + "/clip.mp4"),
+          regions(clip.dir + "/clip.mp4", lazy);
+      VideoFrame a, b;
+      double converted = 0;
+      int frames = 0, detections = 0;
+      while (whole.Read(&a)) {
+        ASSERT_TRUE(regions.Read(&b));
+        // Windows around the blobs of the whole frame, and one empty one.
+        const std::vector<Detection> expected = detector.Detect(a.bgr);
+        std::vector<SearchWindow> windows;
+        for (const Detection& d : expected) {
+          SearchWindow w;
+          w.leg = d.leg;
+          w.rect = cv::Rect(static_cast<int>(d.pixel.x()) - 40,
+                            static_cast<int>(d.pixel.y()) - 30, 80, 60);
+          w.radius_px = d.radius_px;
+          windows.push_back(w);
+        }
+        windows.push_back({0, cv::Rect(0, 0, 64, 64)});
+        const std::vector<Detection> in_windows =
+            detector.Detect(a.bgr, &windows);
+        const std::vector<SearchWindow>* none = nullptr;
+        const std::vector<SearchWindow>* some = &windows;
+        for (const std::vector<SearchWindow>* w : {none, some}) {
+          const std::vector<Detection> got = detector.Detect(&b.pixels, w);
+          const std::vector<Detection>& want = w ? in_windows : expected;
+          ASSERT_EQ(got.size(), want.size()) << name << " frame " << a.index;
+          for (size_t i = 0; i < got.size(); ++i) {
+            EXPECT_EQ(got[i].leg, want[i].leg);
+            EXPECT_EQ(got[i].pixel, want[i].pixel) << name << " " << a.index;
+            EXPECT_EQ(got[i].radius_px, want[i].radius_px);
+            EXPECT_EQ(got[i].sd_px, want[i].sd_px);
+            EXPECT_EQ(got[i].edge_deficit_px, want[i].edge_deficit_px);
+            EXPECT_EQ(got[i].partial, want[i].partial);
+          }
+        }
+        converted += b.pixels.converted_fraction();
+        detections += static_cast<int>(expected.size());
+        ++frames;
+      }
+      EXPECT_GT(detections, frames) << name;
+      // Only a part of each frame is converted.
+      EXPECT_LT(converted / frames, 0.5) << name;
+    }
+  }
+}
+
 TEST_F(TrackVideoTest, ReportCountsDetectionsAndGaps) {
   const Clip& clip = clips_.at("720p");
   int calls = 0;

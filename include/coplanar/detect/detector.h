@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "coplanar/core/markers.h"
+#include "coplanar/video/frame_pixels.h"
 
 namespace coplanar {
 
@@ -185,6 +186,13 @@ class MarkerDetector {
   std::vector<Detection> Detect(
       const cv::Mat& bgr, const std::vector<SearchWindow>* windows = nullptr,
       DetectStats* stats = nullptr) const;
+  // The same on a frame whose BGR pixels are made where the search reads
+  // them (VideoReaderOptions::bgr_on_demand): the scanned windows and each
+  // candidate blob's surroundings, not the whole frame. The detections are
+  // those of Detect(pixels->Bgr()).
+  std::vector<Detection> Detect(FramePixels* pixels,
+                                const std::vector<SearchWindow>* windows,
+                                DetectStats* stats = nullptr) const;
 
   const MarkerSet& markers() const;
   const DetectOptions& options() const;

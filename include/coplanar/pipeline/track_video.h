@@ -58,6 +58,9 @@ struct TrackReport {
   long full_frame_searches = 0;  // frames searched whole
   long window_searches = 0;      // frames searched in windows only
   double seconds_decode = 0, seconds_detect = 0, seconds_track = 0;
+  // Mean fraction of a frame's pixels converted to BGR (the detector's
+  // windows and blobs; 1 = every pixel, as when searching whole frames).
+  double converted_fraction = 0;
 
   // Fills frames, markers (counts, gaps) from labelled tracks.
   void CountTracks(const Tracks2D& tracks);
@@ -68,14 +71,16 @@ struct TrackReport {
 struct TrackVideoResult {
   Tracks2D tracks;  // fps and image size filled
   TrackReport report;
-  double seconds_decode = 0;  // decoding (and BGR conversion)
+  double seconds_decode = 0;  // decoding
   double seconds_detect = 0;
-  double seconds_track = 0;  // tracking and labelling
+  double seconds_track = 0;       // tracking and labelling
+  double converted_fraction = 0;  // see TrackReport
 };
 
 // Called after each frame is labelled with the frame and all rows so far.
 // Rows up to TrackerOptions::history_frames back may still be revised
 // (a leg acquired late is filled in backwards).
+// `frame.bgr` holds the whole frame (converted for the callback).
 using TrackFrameCallback =
     std::function<void(const VideoFrame& frame, const Tracks2D& tracks)>;
 

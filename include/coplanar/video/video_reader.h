@@ -6,6 +6,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "coplanar/video/frame_pixels.h"
+
 namespace coplanar {
 
 struct VideoReaderOptions {
@@ -23,10 +25,17 @@ struct VideoReaderOptions {
   // (the warning `coplanar probe --count` prints).
   bool allow_truncated = false;
   int truncated_tolerance_frames = 3;  // frames; a few edit-list frames
+  // Read() leaves VideoFrame::bgr empty and hands the decoded frame to
+  // VideoFrame::pixels, which converts only the regions asked for (same
+  // pixels). What the detector's pass reads: it looks at a few windows.
+  bool bgr_on_demand = false;
 };
 
 struct VideoFrame {
-  cv::Mat bgr;        // 8-bit BGR, width() x height() (rotated when applied)
+  cv::Mat bgr;  // 8-bit BGR, width() x height() (rotated when applied)
+  // With VideoReaderOptions::bgr_on_demand: the frame, converted to BGR
+  // where asked (empty otherwise).
+  FramePixels pixels;
   int index = -1;     // 0-based decode order index of the frame
   double time_s = 0;  // presentation time, seconds from the stream's start
 };
