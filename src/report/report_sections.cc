@@ -303,7 +303,8 @@ std::string CyclesChart(const ReportData& data, const Range& yr, int* plots) {
       cyc.Band(x, lo, hi, d.colour, 0.2);
       cyc.Line(x, mean, d.colour, 1.8);
       lg.emplace_back(d.colour,
-                      d.leg + " (" + std::to_string(cycle_count) + " cycles)");
+                      d.leg + " (" + std::to_string(cycle_count) +
+                          (cycle_count == 1 ? " cycle)" : " cycles)"));
     }
     cyc.Legend(lg);
     html +=
