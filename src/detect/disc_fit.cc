@@ -184,4 +184,192 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
   return fit;
 }
 
+namespace {
+
+// The fitted parameters: centre, edge radius, blur, and the occluder's
+// edge: the half-plane n . (p - c) > o, n = (cos theta, sin theta), hides
+// the disc (blurred alike).
+using Params = Eigen::Matrix<double, 6, 1>;
+constexpr int kTheta = 4, kOffset = 5;
+constexpr int kParams = 6;
+
+// Covered fraction of a disc cut by a chord at signed distance t radii
+// from its centre (the part beyond the chord).
+double ChordCover(double t) {
+  t = std::clamp(t, -1.0, 1.0);
+  return (std::acos(t) - t * std::sqrt(1 - t * t)) / M_PI;
+}
+
+// Coverage of pixel (qx, qy) by the visible part of the disc.
+double VisibleCoverage(double qx, double qy, const Params& x) {
+  const double dx = qx - x[0], dy = qy - x[1];
+  const double d = std::hypot(dx, dy);
+  const double disc = PixelCoverage(d, x[2], x[3]).c;
+  const double along = std::cos(x[kTheta]) * dx + std::sin(x[kTheta]) * dy;
+  const double open = 0.5 * std::erfc(-(x[kOffset] - along) / x[3] * kInvSqrt2);
+  return disc * open;
+}
+
+}  // namespace
+
+DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
+                        int origin_x, int origin_y, double floor,
+                        const Eigen::Vector2d& init_centre, double init_radius,
+                        double prior_area_radius,
+                        const DiscFitOptions& options) {
+  DiscFit fit;
+  if (!(init_radius > 0) || width < 3 || height < 3) return fit;
+  const bool prior = prior_area_radius > 0;
+  const double prior_sd = options.radius_prior_fraction * prior_area_radius;
+  double observed = 0, mx = 0, my = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int xx = 0; xx < width; ++xx) {
+      const float w = weight[size_t(y) * width + xx];
+      observed += w, mx += w * xx, my += w * y;
+    }
+  }
+  auto area_radius = [&](double r, double s) {
+    return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
+  };
+  // The occluder starts opposite the blob's weight centroid from the
+  // circle's centre, its chord where it hides the weight missing.
+  Params x;
+  x << init_centre.x(), init_centre.y(), init_radius, options.blur_px, 0.0,
+      init_radius + 4 * options.max_blur_px;
+  if (observed > 0) {
+    const Eigen::Vector2d u =
+        Eigen::Vector2d(mx / observed, my / observed) - init_centre;
+    const double whole = DiscWeightArea(prior ? prior_area_radius : init_radius,
+                                        options.blur_px, floor);
+    const double covered = std::clamp(1 - observed / whole, 0.0, 0.9);
+    if (u.norm() > 0.02 * init_radius && covered > 0.01) {
+      x[kTheta] = std::atan2(-u.y(), -u.x());
+      double lo = -1, hi = 1;
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (ChordCover(mid) > covered ? lo : hi) = mid;
+      }
+      x[kOffset] = 0.5 * (lo + hi) * init_radius;
+    }
+  }
+  const int bx =
+      Subsampled(weight, width, height, origin_x, origin_y, 1, 0) ? 2 : 1;
+  const int by =
+      Subsampled(weight, width, height, origin_x, origin_y, 0, 1) ? 2 : 1;
+  const int y_start = by == 2 && (origin_y & 1) ? -1 : 0;
+  const int x_start = bx == 2 && (origin_x & 1) ? -1 : 0;
+  // One residual per chroma block: the block's mean coverage.
+  auto block = [&](int px, int py, const Params& p) {
+    double c = 0;
+    int pixels = 0;
+    for (int qy = std::max(0, py); qy < std::min(height, py + by); ++qy) {
+      for (int qx = std::max(0, px); qx < std::min(width, px + bx); ++qx) {
+        c += VisibleCoverage(qx, qy, p);
+        ++pixels;
+      }
+    }
+    return c / pixels;
+  };
+  constexpr double kStep = 1e-5;
+  // Levenberg-Marquardt from x (numeric derivatives: the model is only
+  // fitted to blobs judged partly covered).
+  struct Solution {
+    Params x;
+    Eigen::Matrix<double, kParams, kParams> normal =
+        Eigen::Matrix<double, kParams, kParams>::Zero();
+    double noise2 = 0;
+    bool failed = false;  // a step was not finite
+  };
+  auto solve = [&](Params x) {
+    Solution out;
+    Eigen::Matrix<double, kParams, kParams>& normal = out.normal;
+    double& noise2 = out.noise2;
+    for (int iter = 0; iter < options.iterations; ++iter) {
+      Eigen::Matrix<double, kParams, kParams> jtj =
+          Eigen::Matrix<double, kParams, kParams>::Zero();
+      Params jte = Params::Zero();
+      double ss = 0, wsum = 0;
+      for (int py = y_start; py < height; py += by) {
+        for (int px = x_start; px < width; px += bx) {
+          double slope;
+          const double c = block(px, py, x);
+          const double predicted = WeightOf(c, floor, &slope);
+          const double r =
+              weight[size_t(std::max(0, py)) * width + std::max(0, px)] -
+              predicted;
+          Params jac = Params::Zero();
+          if (slope > 0) {
+            for (int k = 0; k < kParams; ++k) {
+              Params xk = x;
+              xk[k] += kStep;
+              jac[k] = -slope * (block(px, py, xk) - c) / kStep;
+            }
+          }
+          // Colour missing where the model predicts it costs as colour the
+          // model does not explain: the occluder's half-plane explains it.
+          const double w = std::abs(r) <= options.colour_huber
+                               ? 1.0
+                               : options.colour_huber / std::abs(r);
+          jtj += w * jac * jac.transpose();
+          jte += w * jac * r;
+          ss += w * r * r;
+          wsum += w;
+        }
+      }
+      noise2 = std::max(1e-4, wsum > 0 ? ss / wsum : 0.0);
+      normal = jtj;
+      if (prior) {
+        const double a = area_radius(x[2], x[3]);
+        const double hr = 1e-3, hs = 1e-3;
+        const double da_dr = (area_radius(x[2] + hr, x[3]) - a) / hr;
+        const double da_ds = (area_radius(x[2], x[3] + hs) - a) / hs;
+        const double scale =
+            options.radius_prior_weight * noise2 / (prior_sd * prior_sd);
+        Params jp = Params::Zero();
+        jp[2] = da_dr, jp[3] = da_ds;
+        jtj += scale * jp * jp.transpose();
+        jte += scale * jp * (a - prior_area_radius);
+        normal = jtj;
+      }
+      Eigen::Matrix<double, kParams, kParams> damped = jtj;
+      for (int k = 0; k < kParams; ++k) {
+        damped(k, k) = damped(k, k) * (1.0 + 1e-3) + 1e-6;
+      }
+      const Params step = damped.ldlt().solve(-jte);
+      if (!step.allFinite()) {
+        out.failed = true;
+        return out;
+      }
+      Params next = x + step.cwiseMax(-1.0).cwiseMin(1.0);
+      next[3] = std::clamp(next[3], options.min_blur_px, options.max_blur_px);
+      next[2] = std::max(0.5, next[2]);
+      next[kOffset] =
+          std::min(next[kOffset], next[2] + 4 * options.max_blur_px);
+      const bool converged = (next - x).head<3>().norm() < 1e-3;
+      x = next;
+      if (converged) break;
+    }
+    out.x = x;
+    return out;
+  };
+  const Solution best = solve(x);
+  if (best.failed) return fit;
+  x = best.x;
+  Eigen::Matrix<double, kParams, kParams> normal = best.normal;
+  const double noise2 = best.noise2;
+  for (int k = 0; k < kParams; ++k) normal(k, k) += 1e-9;
+  const Eigen::Matrix<double, kParams, kParams> cov =
+      options.correlated_pixels * noise2 * normal.inverse();
+  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
+  fit.ok = true;
+  fit.centre = x.head<2>();
+  fit.radius = x[2];
+  fit.blur_px = x[3];
+  fit.area_radius = area_radius(x[2], x[3]);
+  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
+  const double model = M_PI * fit.area_radius * fit.area_radius;
+  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
+  return fit;
+}
+
 }  // namespace coplanar

@@ -8,6 +8,7 @@
 
 #include "coplanar/detect/circle_fit.h"
 #include "coplanar/detect/detector.h"
+#include "coplanar/detect/disc_fit.h"
 #include "tracking_test_util.h"
 
 namespace coplanar {
@@ -223,6 +224,47 @@ TEST(PartialMarker, WholeMarkersNearAFitCentreCarryTheirDiscFit) {
     EXPECT_EQ(a[i].pixel, b[i].pixel);
     if (is_near) {
       EXPECT_LT((a[i].fit.pixel - near).norm(), 0.3);
+    }
+  }
+}
+
+// A disc 40 % hidden behind a straight edge (an occluder's), weights from
+// exact coverage: with the occluder's half-plane in the model the centre
+// is found; FitDisc's Tukey weights let the disc slide into the
+// background it then takes for the occluder.
+TEST(OccludedDiscFit, DiscCutByAStraightEdgeIsPlaced) {
+  const int w = 32, h = 32;
+  const double r = 6.0;
+  for (double angle : {0.4, 2.0, 3.9}) {
+    const Eigen::Vector2d c(15.3, 16.6);
+    const Eigen::Vector2d n(std::cos(angle), std::sin(angle));
+    const double offset = 0.25 * r;  // the chord hides about 34 %
+    std::vector<float> weight(w * h, 0.f);
+    double area = 0;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        int in = 0;
+        for (int sy = 0; sy < 8; ++sy) {
+          for (int sx = 0; sx < 8; ++sx) {
+            const Eigen::Vector2d q(x + (sx + 0.5) / 8 - 0.5,
+                                    y + (sy + 0.5) / 8 - 0.5);
+            in += (q - c).norm() <= r && n.dot(q - c) <= offset;
+          }
+        }
+        weight[y * w + x] = in / 64.f;
+        area += in / 64.0;
+      }
+    }
+    const Eigen::Vector2d start = c - 0.8 * n;  // the outline's circle
+    const DiscFit occluded =
+        FitOccludedDisc(weight, w, h, 0, 0, 0.0, start, 0.9 * r, r);
+    const DiscFit plain = FitDisc(weight, w, h, 0, 0, 0.0, start, 0.9 * r, r);
+    ASSERT_TRUE(occluded.ok) << angle;
+    EXPECT_LT((occluded.centre - c).norm(), 0.1) << angle;
+    EXPECT_NEAR(occluded.covered, 1 - area / (M_PI * r * r), 0.05) << angle;
+    if (plain.ok) {
+      EXPECT_LT((occluded.centre - c).norm(), (plain.centre - c).norm())
+          << angle;
     }
   }
 }

@@ -65,6 +65,19 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
                 const Eigen::Vector2d& init_centre, double init_radius,
                 double prior_area_radius, const DiscFitOptions& options = {});
 
+// The disc fit with the occluder modelled (issue 11): the disc's visible
+// part is the disc less a half-plane (the occluder's edge, blurred as
+// the disc's), and colour missing where the model predicts it costs as
+// much as colour it does not explain (Huber both ways). FitDisc's
+// Tukey weights let a disc cut by more than about a quarter slide into the
+// background it then calls covered (the 25-50 % covered bin: 0.80 px RMSE,
+// 2.2 px worst on the coverage clips, 0.29 / 0.47 px with the half-plane).
+DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
+                        int origin_x, int origin_y, double floor,
+                        const Eigen::Vector2d& init_centre, double init_radius,
+                        double prior_area_radius,
+                        const DiscFitOptions& options = {});
+
 // Weight area of a whole disc of edge radius R and blur s under the
 // detector's weight mapping with `floor`, pixels^2.
 double DiscWeightArea(double radius, double blur_px, double floor);
