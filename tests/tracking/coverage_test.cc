@@ -1,7 +1,8 @@
 // Issue 11's "Must show" on synth clips: every marker the camera sees
 // reaches the solver -- partly covered markers (an arm swinging over the
 // waist, the legs crossing), markers cut by the image border, walking at
-// 0/20/45 deg and running at 20/40 deg -- with partial markers measured
+// 0/20/45 deg, the non-planar walk at 1080p, the recorded walk at 30 deg,
+// running at 20/40 deg -- with partial markers measured
 // by their disc fit (DetectOptions::fit_partial). Each clip is rendered and
 // tracked once; its targets are separate tests so that each can be enabled when
 // met. Each clip prints its scores. Targets still missed are DISABLED,
@@ -55,6 +56,25 @@ SynthOptions Clip(const std::string& name) {
     SynthOptions o = Walk(0, 44);
     o.arm_swing_deg = 0;
     o.lateral_offset_m = 1.85;  // the walker leaves the frame on the right
+    return o;
+  }
+  if (name == "nonplanar1080") {
+    // The accuracy tests' non-planar walk (pelvis rotation, obliquity, hip
+    // adduction), lens k1 = -0.12, 1080p.
+    SynthOptions o = Walk(20, 47);
+    o.width = 1920;
+    o.height = 1080;
+    o.gait.pelvis_rotation_deg = 5;
+    o.gait.pelvis_obliquity_deg = 3;
+    o.gait.hip_adduction_deg = 3;
+    o.distortion = {-0.12, 0, 0, 0, 0};
+    return o;
+  }
+  if (name == "mocap30") {
+    // The recorded walk (btk_Gait.trc) at 30 deg.
+    SynthOptions o = Walk(30, 48);
+    o.motion = MotionSource::kMocap;
+    o.mocap.path = std::string(COPLANAR_TEST_DATA_DIR) + "/mocap/btk_Gait.trc";
     return o;
   }
   if (name == "run20") return Running(20, 45);
@@ -193,6 +213,23 @@ TEST(Coverage, MarkersCutByTheImageBorderIdentity) { ExpectIdentity("border"); }
 // partial re-acquisition).
 TEST(Coverage, DISABLED_MarkersCutByTheImageBorderLightlyCovered) {
   ExpectLightlyCoveredAccuracy("border");
+}
+
+TEST(Coverage, NonPlanar1080pRecall) { ExpectRecall("nonplanar1080"); }
+TEST(Coverage, NonPlanar1080pAccuracy) { ExpectAccuracy("nonplanar1080"); }
+TEST(Coverage, NonPlanar1080pIdentity) { ExpectIdentity("nonplanar1080"); }
+TEST(Coverage, NonPlanar1080pLightlyCovered) {
+  ExpectLightlyCoveredAccuracy("nonplanar1080");
+}
+
+TEST(Coverage, RecordedWalkAt30DegRecall) { ExpectRecall("mocap30"); }
+// Measured: 25-50 % covered 1.00 px RMSE (5 rows), one row 2.09 px off.
+TEST(Coverage, DISABLED_RecordedWalkAt30DegAccuracy) {
+  ExpectAccuracy("mocap30");
+}
+TEST(Coverage, RecordedWalkAt30DegIdentity) { ExpectIdentity("mocap30"); }
+TEST(Coverage, RecordedWalkAt30DegLightlyCovered) {
+  ExpectLightlyCoveredAccuracy("mocap30");
 }
 
 TEST(Coverage, RunningAt20DegIdentity) { ExpectIdentity("run20"); }
