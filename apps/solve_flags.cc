@@ -158,8 +158,9 @@ void AddSolveFlags(ArgParser* parser, SolveOptions* o) {
       [o](const std::string& text) { o->model = LegModelFromString(text); });
   f.Text(
       "links", "JOINT-JOINT,...",
-      "links of every leg (two-link: a chain); coplanar run takes them "
-      "from --markers",
+      "links of every leg from the hip down (the first link's own joint "
+      "is the hip's marker, whatever its name; two-link: a chain); "
+      "coplanar run takes them from --markers",
       [o] { return FormatLinks(o->links); },
       [o](const std::string& text) { o->links = ParseLinks(text); });
   f.Text(

@@ -23,8 +23,6 @@ using clip::kFrameSize;
 using clip::kJoints;
 using clip::LegState;
 
-constexpr const char* kJointNames[kJoints] = {"waist", "knee", "ankle"};
-
 template <typename T>
 [[noreturn]] void Bad(const std::string& field, const T& value,
                       const std::string& rule) {
@@ -211,19 +209,23 @@ std::string ClipModelSummary::BriefReport() const {
 
 ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
                               const ClipModelOptions& options,
+                              const JointRoles& roles,
                               const std::vector<WindowSolution>& windows,
                               Trajectories3D* trajectories) {
   const auto start_time = std::chrono::steady_clock::now();
   options.Check();
   ClipModelSummary summary;
+  if (!roles.complete()) return summary;
+  const std::string joint_names[kJoints] = {roles.top, roles.middle,
+                                            roles.bottom};
   std::vector<std::unique_ptr<LegState>> legs;
   for (const std::string& name : trajectories->Legs()) {
     auto leg = std::make_unique<LegState>();
     leg->leg = name;
     bool complete = true;
     for (int j = 0; j < kJoints; ++j) {
-      leg->markers[j] = tracks.Find(name, kJointNames[j]);
-      leg->out[j] = trajectories->Find(name, kJointNames[j]);
+      leg->markers[j] = tracks.Find(name, joint_names[j]);
+      leg->out[j] = trajectories->Find(name, joint_names[j]);
       complete = complete && leg->markers[j] && leg->out[j];
     }
     if (complete && InitialLeg(*trajectories, windows, leg.get())) {

@@ -508,7 +508,8 @@ LegSolution SolveLeg(const LegContext& ctx, const std::string& leg,
     const int K = chain.num_links();
     const uint64_t seed = MixSeed(
         options.seed, HashString(leg) ^ (static_cast<uint64_t>(ci) << 40));
-    const bool targets = options.pelvis_prior && chain.joints[0] == "waist";
+    const bool targets = options.pelvis_prior && ctx.roles.complete() &&
+                         chain.joints[0] == ctx.roles.top;
     static const std::vector<Eigen::Vector3d> kNone;
     ChainSolver solver(tracks, ctx.camera, options, leg, chain, seed,
                        targets ? waist_targets : kNone,

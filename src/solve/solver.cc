@@ -62,7 +62,9 @@ std::vector<Chain> BuildChains(const SolveOptions& options) {
     Bad("links", list,
         "the links do not form one chain (e.g. waist-knee,knee-ankle)");
   }
-  std::string start = links[0].first;
+  // From the top (the hip) down where the roles say which end that is.
+  const JointRoles roles = JointRolesFromLinks(links);
+  std::string start = roles.complete() ? roles.top : links[0].first;
   if (uses[start].size() != 1) start = ends[0];
   Chain chain;
   chain.joints.push_back(start);
@@ -85,11 +87,13 @@ std::vector<Chain> BuildChains(const SolveOptions& options) {
   return chains;
 }
 
-int ThighLink(const SolveOptions& options) {
+// The link from the top joint to the middle one (the thigh), else the
+// first.
+int ThighLink(const SolveOptions& options, const JointRoles& roles) {
   for (size_t i = 0; i < options.links.size(); ++i) {
     const auto& l = options.links[i];
-    if ((l.first == "waist" && l.second == "knee") ||
-        (l.first == "knee" && l.second == "waist")) {
+    if ((l.first == roles.top && l.second == roles.middle) ||
+        (l.first == roles.middle && l.second == roles.top)) {
       return static_cast<int>(i);
     }
   }
@@ -148,6 +152,22 @@ std::vector<std::pair<std::string, std::string>> ParseLinks(
     throw InputError("links '" + text + "': no link (e.g. waist-knee)");
   }
   return links;
+}
+
+JointRoles JointRolesFromLinks(
+    const std::vector<std::pair<std::string, std::string>>& links) {
+  JointRoles roles;
+  if (links.size() < 2) return roles;
+  const auto& [a, b] = links[0];
+  const auto& [c, d] = links[1];
+  std::string shared;
+  if (a == c || a == d) shared = a;
+  if (b == c || b == d) shared = shared.empty() ? b : std::string();
+  if (shared.empty()) return roles;  // not a chain (or the same link twice)
+  roles.top = shared == a ? b : a;
+  roles.middle = shared;
+  roles.bottom = shared == c ? d : c;
+  return roles;
 }
 
 std::string FormatLinks(
@@ -286,14 +306,14 @@ std::vector<std::string> SolvableLegs(const Tracks2D& tracks,
 // often first (with a waist joint; else as given).
 std::vector<int> LegOrder(const Tracks2D& tracks,
                           const std::vector<std::string>& legs,
-                          bool has_waist) {
+                          const std::string& top, bool has_waist) {
   const int R = tracks.num_frames();
   std::vector<int> order(legs.size());
   for (size_t i = 0; i < legs.size(); ++i) order[i] = int(i);
   if (has_waist) {
     std::vector<int> seen(legs.size(), 0);
     for (size_t i = 0; i < legs.size(); ++i) {
-      const MarkerTrack* m = tracks.Find(legs[i], "waist");
+      const MarkerTrack* m = tracks.Find(legs[i], top);
       for (int r = 0; r < R; ++r) {
         seen[i] +=
             m->status[r] == MarkerStatus::kDetected && m->pixel[r].allFinite();
@@ -314,15 +334,16 @@ struct FirstLegPriors {
 };
 
 void PriorsFromFirstLeg(const LegSolution& first, const SolveOptions& options,
-                        int R, FirstLegPriors* out) {
+                        const JointRoles& roles, int R, FirstLegPriors* out) {
   double sum = 0.0, weight = 0.0;
+  const std::string thigh = roles.top + "-" + roles.middle;
   for (const WindowSolution& w : first.windows) {
-    if (w.chain.rfind("waist-knee", 0) != 0) continue;
+    if (w.chain.rfind(thigh, 0) != 0) continue;
     sum += w.num_frames * w.link_lengths[0];
     weight += w.num_frames;
   }
   out->reference_thigh = weight > 0.0 ? sum / weight : 0.0;
-  const JointTrajectory& waist = first.joints.at("waist");
+  const JointTrajectory& waist = first.joints.at(roles.top);
   out->waist_targets.assign(R, Eigen::Vector3d::Constant(NAN));
   out->seed_normals.assign(R, Eigen::Vector3d::Constant(NAN));
   for (int r = 0; r < R; ++r) {
@@ -381,8 +402,10 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   const std::vector<std::string> legs = SolvableLegs(tracks, joints, options);
 
   std::vector<std::string> too_few;  // chains with too few frames
-  LegContext ctx{tracks, camera, options, chains, joints, {}, 0, 1.0, &too_few};
-  ctx.thigh_option = ThighLink(options);
+  LegContext ctx{tracks, camera, options, chains,   joints,
+                 {},     0,      1.0,     &too_few, {}};
+  ctx.roles = JointRolesFromLinks(options.links);
+  ctx.thigh_option = ThighLink(options, ctx.roles);
   ctx.unit_factor =
       options.known_thigh_length_m > 0.0 ? options.known_thigh_length_m : 1.0;
   // Single-link: the chain holding the thigh first (it sets the scale).
@@ -398,9 +421,9 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   // The leg whose waist is detected most often is solved first; a hidden
   // waist of another leg is then placed by it (the pelvis prior) and its
   // planes seed the other's search.
-  const bool has_waist =
-      std::find(joints.begin(), joints.end(), "waist") != joints.end();
-  const std::vector<int> order = LegOrder(tracks, legs, has_waist);
+  const bool has_waist = ctx.roles.complete();
+  const std::vector<int> order =
+      LegOrder(tracks, legs, ctx.roles.top, has_waist);
   std::vector<LegSolution> solutions(legs.size());
   FirstLegPriors first;
   for (size_t k = 0; k < order.size(); ++k) {
@@ -409,7 +432,7 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
                             options.equal_legs ? first.reference_thigh : 0.0,
                             first.seed_normals, first.waist_axes);
     if (k == 0 && solutions[i].solved() && has_waist) {
-      PriorsFromFirstLeg(solutions[i], options, R, &first);
+      PriorsFromFirstLeg(solutions[i], options, ctx.roles, R, &first);
     }
   }
 
@@ -426,8 +449,8 @@ SolveResult SolveTracks(const Tracks2D& tracks, const Camera& camera,
   for (const std::string& message : too_few) Warn(message + ": not solved");
   result.scale_to_unit = result.windows.front().scale;
   if (options.clip.enabled) {
-    result.clip = FitClipModel(tracks, camera, options.clip, result.windows,
-                               &result.trajectories);
+    result.clip = FitClipModel(tracks, camera, options.clip, ctx.roles,
+                               result.windows, &result.trajectories);
   }
   result.seconds = std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - start_time)

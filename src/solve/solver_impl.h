@@ -341,6 +341,7 @@ struct LegContext {
   int thigh_option = 0;
   double unit_factor = 1.0;
   std::vector<std::string>* too_few;
+  JointRoles roles;  // from the links: the top joint carries the pelvis
 };
 
 // Per window of `leg`: the normal of the least-squares plane through the

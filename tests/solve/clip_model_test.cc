@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdlib>
+#include <map>
 #include <random>
 
 #include "../../src/solve/clip_covariance.h"
@@ -331,6 +332,49 @@ TEST(ClipModel, SameInputSameOutput) {
         EXPECT_TRUE((std::isnan(p) && std::isnan(q)) || p == q);
       }
     }
+  }
+}
+
+// The joints' roles come from the links, not from their names: the same
+// clip with its joints renamed (hip, knee, ankle: a name order in which
+// the hip's marker is no longer last) and --links naming them gives the
+// same trajectories through the windows and the model: the same points
+// and sources, the coordinates equal up to the rounding of sums taken in
+// the joints' name order (1e-14 thighs seen).
+TEST(ClipModel, RenamedJointsGiveTheSameTrajectories) {
+  constexpr double kRounding = 1e-9;  // thigh lengths
+  const std::map<std::string, std::string> renamed = {
+      {"waist", "hip"}, {"knee", "knee"}, {"ankle", "ankle"}};
+  for (const bool model : {false, true}) {
+    Scenario s = testing::DefaultClip();
+    s.synth.frames = 60;
+    if (model) s = WithModel(s);
+    const ScenarioOutcome o = RunScenario(s);
+    Tracks2D tracks = o.tracks;
+    for (MarkerTrack& m : tracks.markers) m.joint = renamed.at(m.joint);
+    SolveOptions options = s.solve;
+    options.links = {{"hip", "knee"}, {"knee", "ankle"}};
+    const SolveResult r = SolveTracks(tracks, o.truth.camera, options);
+    EXPECT_EQ(r.clip.fitted, model);
+    ASSERT_EQ(r.trajectories.joints.size(),
+              o.result.trajectories.joints.size());
+    int compared = 0;
+    for (const JointTrajectory& x : o.result.trajectories.joints) {
+      const JointTrajectory* y =
+          r.trajectories.Find(x.leg, renamed.at(x.joint));
+      ASSERT_TRUE(y) << x.leg << " " << x.joint;
+      ASSERT_EQ(x.camera.size(), y->camera.size());
+      for (size_t f = 0; f < x.camera.size(); ++f) {
+        EXPECT_EQ(x.source[f], y->source[f]) << x.joint << " " << f;
+        ASSERT_EQ(x.camera[f].allFinite(), y->camera[f].allFinite())
+            << x.leg << " " << x.joint << " frame " << f;
+        if (!x.camera[f].allFinite()) continue;
+        EXPECT_LE((x.camera[f] - y->camera[f]).norm(), kRounding)
+            << x.leg << " " << x.joint << " frame " << f << " model " << model;
+        ++compared;
+      }
+    }
+    EXPECT_GT(compared, 300);
   }
 }
 

@@ -27,6 +27,7 @@
 
 namespace coplanar {
 
+struct JointRoles;
 struct WindowSolution;
 
 struct ClipModelOptions {
@@ -138,10 +139,12 @@ struct ClipModelSummary {
 
 // Fits the model from the windows' solution (`trajectories`, `windows`:
 // SolveTracks' result before the model) and replaces `trajectories` with
-// the model's points, their sd and their knee-angle sd. Legs without the
-// chain waist-knee-ankle are left as they are.
+// the model's points, their sd and their knee-angle sd. `roles` name the
+// hip's, knee's and ankle's markers (JointRolesFromLinks); legs without
+// all three, or without roles, are left as they are.
 ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
                               const ClipModelOptions& options,
+                              const JointRoles& roles,
                               const std::vector<WindowSolution>& windows,
                               Trajectories3D* trajectories);
 

@@ -48,6 +48,19 @@ std::vector<std::pair<std::string, std::string>> ParseLinks(
 std::string FormatLinks(
     const std::vector<std::pair<std::string, std::string>>& links);
 
+// The joints' roles in a leg, from the links (not from their names):
+// --links lists the leg from the hip down, so the joint of the first link
+// that the second does not hold is the top (the hip's marker, `waist` in
+// the default marker set), the joint the two share the middle (the knee)
+// and the second link's other joint the bottom (the ankle). Fewer than two
+// links sharing a joint: no roles (empty names).
+struct JointRoles {
+  std::string top, middle, bottom;
+  bool complete() const { return !top.empty(); }
+};
+JointRoles JointRolesFromLinks(
+    const std::vector<std::pair<std::string, std::string>>& links);
+
 struct SolveOptions {
   LegModel model = LegModel::kTwoLink;  // see LegModel
   // Links of every leg (joint names in the tracks). For two-link they must
