@@ -207,15 +207,13 @@ std::string ClipModelSummary::BriefReport() const {
   return line;
 }
 
-ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
-                              const ClipModelOptions& options,
-                              const JointRoles& roles,
-                              const std::vector<WindowSolution>& windows,
-                              Trajectories3D* trajectories) {
-  const auto start_time = std::chrono::steady_clock::now();
-  options.Check();
-  ClipModelSummary summary;
-  if (!roles.complete()) return summary;
+namespace {
+
+// The legs the model fits: those with the three roles' markers and
+// trajectories and a start from the windows.
+std::vector<std::unique_ptr<LegState>> ModelledLegs(
+    const Tracks2D& tracks, const JointRoles& roles,
+    const std::vector<WindowSolution>& windows, Trajectories3D* trajectories) {
   const std::string joint_names[kJoints] = {roles.top, roles.middle,
                                             roles.bottom};
   std::vector<std::unique_ptr<LegState>> legs;
@@ -232,132 +230,143 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
       legs.push_back(std::move(leg));
     }
   }
-  if (legs.empty()) return summary;
-  double thigh = 0.0;
-  for (const auto& leg : legs) thigh += leg->clip[0] / legs.size();
+  return legs;
+}
 
-  const std::vector<double> times = RowTimes(tracks);
-  ceres::Problem::Options problem_options;
-  problem_options.enable_fast_removal = false;
-  ceres::Problem problem(problem_options);
-  std::vector<double> pelvis_width;
-  pelvis_width.reserve(1);
-  for (auto& leg : legs) {
+// The reprojection of the leg's detected markers.
+void AddReprojections(const Camera& camera, const ClipModelOptions& options,
+                      LegState* leg, ceres::Problem* problem) {
+  for (int j = 0; j < kJoints; ++j) {
+    const MarkerTrack& m = *leg->markers[j];
     for (int r = leg->first; r <= leg->last; ++r) {
-      problem.AddParameterBlock(leg->frame(r), kFrameSize);
+      if (!Detected(m, r)) continue;
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::Reprojection, 2, kFrameSize,
+                                          kClipSize>(new clip::Reprojection(
+              &camera, j, m.pixel[r], clip::RowSd(m, r, options.pixel_sd))),
+          new ceres::HuberLoss(options.robust_threshold_sd), leg->frame(r),
+          leg->clip.data());
     }
-    problem.AddParameterBlock(leg->clip.data(), kClipSize);
-    // Reprojection of the detected markers.
-    for (int j = 0; j < kJoints; ++j) {
-      const MarkerTrack& m = *leg->markers[j];
-      for (int r = leg->first; r <= leg->last; ++r) {
-        if (!Detected(m, r)) continue;
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<clip::Reprojection, 2, kFrameSize,
-                                            kClipSize>(new clip::Reprojection(
-                &camera, j, m.pixel[r], clip::RowSd(m, r, options.pixel_sd))),
-            new ceres::HuberLoss(options.robust_threshold_sd), leg->frame(r),
-            leg->clip.data());
-      }
-    }
-    // Temporal priors.
-    for (int r = leg->first + 1; r < leg->last; ++r) {
-      const clip::SecondDifference d(times[r - 1], times[r], times[r + 1]);
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2,
-                                          kFrameSize, kFrameSize, kFrameSize>(
-              new clip::AngleAcceleration(d,
-                                          options.thigh_angle_acceleration_sd,
-                                          options.shank_angle_acceleration_sd)),
-          nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::HipAcceleration, 3, kFrameSize,
-                                          kFrameSize, kFrameSize>(
-              new clip::HipAcceleration(d,
-                                        options.hip_acceleration_sd * thigh)),
-          nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
-    }
-    for (int r = leg->first; r <= leg->last; ++r) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::LengthDeviation, 2, kFrameSize>(
-              new clip::LengthDeviation(options.link_length_sd * thigh)),
-          nullptr, leg->frame(r));
-    }
-    for (int r = leg->first; r < leg->last; ++r) {
-      const double step = times[r + 1] - times[r];
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::PlaneStep, 4, kFrameSize,
-                                          kFrameSize>(new clip::PlaneStep(
-              options.plane_turn_rate_sd_deg * M_PI / 180.0 * step,
-              options.plane_shift_rate_sd * thigh * step)),
-          nullptr, leg->frame(r), leg->frame(r + 1));
-    }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<clip::OffsetPrior, kJoints, kClipSize>(
-            new clip::OffsetPrior(options.offset_sd * thigh)),
-        nullptr, leg->clip.data());
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<clip::LinkRatio, 1, kClipSize>(
-            new clip::LinkRatio(options.shank_to_thigh,
-                                options.shank_to_thigh_sd)),
-        nullptr, leg->clip.data());
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, kClipSize>(
-            new clip::KneeMarkerPrior(options.knee_marker_offset_sd * thigh)),
-        nullptr, leg->clip.data());
   }
-  // The pelvis and the legs' equal thighs (the first two legs).
-  if (legs.size() >= 2) {
-    LegState& a = *legs[0];
-    LegState& b = *legs[1];
-    std::vector<double> widths;
-    for (int r = std::max(a.first, b.first); r <= std::min(a.last, b.last);
-         ++r) {
-      const clip::PlaneFrameT<double> pa(a.frame(r)), pb(b.frame(r));
-      double ha[3], hb[3];
-      clip::Hip(pa, a.frame(r), ha);
-      clip::Hip(pb, b.frame(r), hb);
-      Eigen::Vector3d m = Eigen::Map<const Eigen::Vector3d>(pa.n) +
-                          Eigen::Map<const Eigen::Vector3d>(pb.n);
-      widths.push_back((Eigen::Map<const Eigen::Vector3d>(hb) -
-                        Eigen::Map<const Eigen::Vector3d>(ha))
-                           .dot(m.normalized()));
-    }
-    if (!widths.empty()) {
-      pelvis_width.push_back(Median(widths));
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<clip::PelvisWidth, 1, 1>(
-              new clip::PelvisWidth(pelvis_width[0] < 0.0 ? -1.0 : 1.0,
-                                    options.pelvis_width * thigh,
-                                    options.pelvis_width_sd * thigh)),
-          nullptr, pelvis_width.data());
-      for (int r = std::max(a.first, b.first); r <= std::min(a.last, b.last);
-           ++r) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<clip::Pelvis, 3, kFrameSize,
-                                            kFrameSize, 1>(
-                new clip::Pelvis(options.pelvis_sd * thigh)),
-            nullptr, a.frame(r), b.frame(r), pelvis_width.data());
-      }
-    }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<clip::EqualLinks, 2, kClipSize,
-                                        kClipSize>(
-            new clip::EqualLinks(options.leg_length_sd * thigh)),
-        nullptr, a.clip.data(), b.clip.data());
-  }
-  {
-    auto* gauge = new ceres::DynamicAutoDiffCostFunction<clip::ScaleGauge>(
-        new clip::ScaleGauge(thigh, int(legs.size()), 1e-4 * thigh));
-    std::vector<double*> blocks;
-    for (auto& leg : legs) {
-      gauge->AddParameterBlock(kClipSize);
-      blocks.push_back(leg->clip.data());
-    }
-    gauge->SetNumResiduals(1);
-    problem.AddResidualBlock(gauge, nullptr, blocks);
-  }
+}
 
+// The leg's temporal priors: the angles' and the hip's accelerations, the
+// frames' link-length deviations and the plane's steps.
+void AddTemporalPriors(const ClipModelOptions& options,
+                       const std::vector<double>& times, double thigh,
+                       LegState* leg, ceres::Problem* problem) {
+  for (int r = leg->first + 1; r < leg->last; ++r) {
+    const clip::SecondDifference d(times[r - 1], times[r], times[r + 1]);
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::AngleAcceleration, 2, kFrameSize,
+                                        kFrameSize, kFrameSize>(
+            new clip::AngleAcceleration(d, options.thigh_angle_acceleration_sd,
+                                        options.shank_angle_acceleration_sd)),
+        nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::HipAcceleration, 3, kFrameSize,
+                                        kFrameSize, kFrameSize>(
+            new clip::HipAcceleration(d, options.hip_acceleration_sd * thigh)),
+        nullptr, leg->frame(r - 1), leg->frame(r), leg->frame(r + 1));
+  }
+  for (int r = leg->first; r <= leg->last; ++r) {
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::LengthDeviation, 2, kFrameSize>(
+            new clip::LengthDeviation(options.link_length_sd * thigh)),
+        nullptr, leg->frame(r));
+  }
+  for (int r = leg->first; r < leg->last; ++r) {
+    const double step = times[r + 1] - times[r];
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::PlaneStep, 4, kFrameSize,
+                                        kFrameSize>(new clip::PlaneStep(
+            options.plane_turn_rate_sd_deg * M_PI / 180.0 * step,
+            options.plane_shift_rate_sd * thigh * step)),
+        nullptr, leg->frame(r), leg->frame(r + 1));
+  }
+}
+
+// The leg's clip priors: the markers' offsets, the shank-to-thigh ratio,
+// the knee marker's offset from the flexion axis.
+void AddClipPriors(const ClipModelOptions& options, double thigh, LegState* leg,
+                   ceres::Problem* problem) {
+  problem->AddResidualBlock(
+      new ceres::AutoDiffCostFunction<clip::OffsetPrior, kJoints, kClipSize>(
+          new clip::OffsetPrior(options.offset_sd * thigh)),
+      nullptr, leg->clip.data());
+  problem->AddResidualBlock(
+      new ceres::AutoDiffCostFunction<clip::LinkRatio, 1, kClipSize>(
+          new clip::LinkRatio(options.shank_to_thigh,
+                              options.shank_to_thigh_sd)),
+      nullptr, leg->clip.data());
+  problem->AddResidualBlock(
+      new ceres::AutoDiffCostFunction<clip::KneeMarkerPrior, 2, kClipSize>(
+          new clip::KneeMarkerPrior(options.knee_marker_offset_sd * thigh)),
+      nullptr, leg->clip.data());
+}
+
+// The pelvis between legs a and b over their common rows (its width one
+// unknown, started at the windows' median, `pelvis_width`), and their
+// equal thighs and shanks.
+void AddPelvis(const ClipModelOptions& options, double thigh, LegState* a,
+               LegState* b, std::vector<double>* pelvis_width,
+               ceres::Problem* problem) {
+  const int first = std::max(a->first, b->first);
+  const int last = std::min(a->last, b->last);
+  std::vector<double> widths;
+  for (int r = first; r <= last; ++r) {
+    const clip::PlaneFrameT<double> pa(a->frame(r)), pb(b->frame(r));
+    double ha[3], hb[3];
+    clip::Hip(pa, a->frame(r), ha);
+    clip::Hip(pb, b->frame(r), hb);
+    Eigen::Vector3d m = Eigen::Map<const Eigen::Vector3d>(pa.n) +
+                        Eigen::Map<const Eigen::Vector3d>(pb.n);
+    widths.push_back((Eigen::Map<const Eigen::Vector3d>(hb) -
+                      Eigen::Map<const Eigen::Vector3d>(ha))
+                         .dot(m.normalized()));
+  }
+  if (!widths.empty()) {
+    pelvis_width->push_back(Median(widths));
+    double* width = pelvis_width->data();
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<clip::PelvisWidth, 1, 1>(
+            new clip::PelvisWidth(width[0] < 0.0 ? -1.0 : 1.0,
+                                  options.pelvis_width * thigh,
+                                  options.pelvis_width_sd * thigh)),
+        nullptr, width);
+    for (int r = first; r <= last; ++r) {
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<clip::Pelvis, 3, kFrameSize,
+                                          kFrameSize, 1>(
+              new clip::Pelvis(options.pelvis_sd * thigh)),
+          nullptr, a->frame(r), b->frame(r), width);
+    }
+  }
+  problem->AddResidualBlock(
+      new ceres::AutoDiffCostFunction<clip::EqualLinks, 2, kClipSize,
+                                      kClipSize>(
+          new clip::EqualLinks(options.leg_length_sd * thigh)),
+      nullptr, a->clip.data(), b->clip.data());
+}
+
+// The clip's unit: the legs' mean thigh stays `thigh`.
+void AddScaleGauge(double thigh,
+                   const std::vector<std::unique_ptr<LegState>>& legs,
+                   ceres::Problem* problem) {
+  auto* gauge = new ceres::DynamicAutoDiffCostFunction<clip::ScaleGauge>(
+      new clip::ScaleGauge(thigh, int(legs.size()), 1e-4 * thigh));
+  std::vector<double*> blocks;
+  for (const auto& leg : legs) {
+    gauge->AddParameterBlock(kClipSize);
+    blocks.push_back(leg->clip.data());
+  }
+  gauge->SetNumResiduals(1);
+  problem->AddResidualBlock(gauge, nullptr, blocks);
+}
+
+// Levenberg-Marquardt on the banded problem; the summary's fit fields.
+void Solve(const ClipModelOptions& options, ceres::Problem* problem,
+           ClipModelSummary* summary) {
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   // Eigen's simplicial Cholesky on this banded system: 21 ms a step for 600
@@ -372,14 +381,55 @@ ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
   solver_options.parameter_tolerance = 1e-10;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &problem, &ceres_summary);
-  summary.fitted = ceres_summary.IsSolutionUsable();
-  summary.num_parameters = ceres_summary.num_parameters;
-  summary.num_residuals = ceres_summary.num_residuals;
-  summary.iterations = int(ceres_summary.iterations.size());
-  summary.initial_cost = ceres_summary.initial_cost;
-  summary.final_cost = ceres_summary.final_cost;
-  summary.termination = ceres_summary.message;
+  ceres::Solve(solver_options, problem, &ceres_summary);
+  summary->fitted = ceres_summary.IsSolutionUsable();
+  summary->num_parameters = ceres_summary.num_parameters;
+  summary->num_residuals = ceres_summary.num_residuals;
+  summary->iterations = int(ceres_summary.iterations.size());
+  summary->initial_cost = ceres_summary.initial_cost;
+  summary->final_cost = ceres_summary.final_cost;
+  summary->termination = ceres_summary.message;
+}
+
+}  // namespace
+
+ClipModelSummary FitClipModel(const Tracks2D& tracks, const Camera& camera,
+                              const ClipModelOptions& options,
+                              const JointRoles& roles,
+                              const std::vector<WindowSolution>& windows,
+                              Trajectories3D* trajectories) {
+  const auto start_time = std::chrono::steady_clock::now();
+  options.Check();
+  ClipModelSummary summary;
+  if (!roles.complete()) return summary;
+  std::vector<std::unique_ptr<LegState>> legs =
+      ModelledLegs(tracks, roles, windows, trajectories);
+  if (legs.empty()) return summary;
+  double thigh = 0.0;
+  for (const auto& leg : legs) thigh += leg->clip[0] / legs.size();
+
+  const std::vector<double> times = RowTimes(tracks);
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem problem(problem_options);
+  for (auto& leg : legs) {
+    for (int r = leg->first; r <= leg->last; ++r) {
+      problem.AddParameterBlock(leg->frame(r), kFrameSize);
+    }
+    problem.AddParameterBlock(leg->clip.data(), kClipSize);
+    AddReprojections(camera, options, leg.get(), &problem);
+    AddTemporalPriors(options, times, thigh, leg.get(), &problem);
+    AddClipPriors(options, thigh, leg.get(), &problem);
+  }
+  // The pelvis and the legs' equal thighs (the first two legs).
+  std::vector<double> pelvis_width;
+  pelvis_width.reserve(1);
+  if (legs.size() >= 2) {
+    AddPelvis(options, thigh, legs[0].get(), legs[1].get(), &pelvis_width,
+              &problem);
+  }
+  AddScaleGauge(thigh, legs, &problem);
+  Solve(options, &problem, &summary);
   if (summary.fitted) {
     std::vector<LegState*> raw;
     for (auto& leg : legs) raw.push_back(leg.get());
