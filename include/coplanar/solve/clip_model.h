@@ -95,10 +95,16 @@ struct ClipModelOptions {
   // anthropometry, 0.98 in synth; across adults within about 10 %.
   double shank_to_thigh = 1.0;
   double shank_to_thigh_sd = 0.1;
-  // A frame's marker-to-marker link length from the clip's (skin markers
-  // slide over the bone: soft-tissue artefact of 1-3 cm at the thigh),
-  // thigh lengths, > 0.
-  double link_length_sd = 0.02;
+  // A frame's marker-to-marker link length from the clip's, thigh
+  // lengths, > 0: the soft-tissue artefact the knee marker's offset
+  // (knee_marker_offset_sd) leaves, which follows no flexion (in btk_Gait
+  // 4-7 % of the variance of a 7-10 mm sd: about 2 mm; the trochanter's
+  // slide over the thigh more). 0.01 (4.5 mm) chosen on the comparison
+  // harness (ClipModel.DISABLED_ComparesWithTheWindows): at 0.02 the
+  // frames' lengths took up pixel noise (recorded walk at 20 deg, near
+  // knee 2.29 deg, windows 2.21; now 1.97), at 0.005 the treadmill's far
+  // leg lost its shank (0.70 of the truth's length).
+  double link_length_sd = 0.01;
   // The two legs' thighs, and their shanks, equally long, relative sd,
   // > 0.
   double leg_length_sd = 0.03;
