@@ -93,8 +93,7 @@ bool InitialLeg(const Trajectories3D& t,
     const Eigen::Vector3d& normal = windows[w].normal;
     const double f_plane[3] = {normal.x() / normal.z(), normal.y() / normal.z(),
                                windows[w].d / normal.z()};
-    double f[kFrameSize] = {f_plane[0], f_plane[1], f_plane[2]};
-    const clip::PlaneFrameT<double> p(f);
+    const clip::PlaneFrameT<double> p(f_plane[0], f_plane[1], f_plane[2]);
     const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
     for (int k = 0; k < 3; ++k) v[k][i] = f_plane[k];
     const Eigen::Vector3d& W = leg->out[0]->camera[r];
@@ -130,8 +129,7 @@ bool InitialLeg(const Trajectories3D& t,
     if (std::isfinite(v[3][i]) || !K.allFinite() || !std::isfinite(v[0][i])) {
       continue;
     }
-    double f[kFrameSize] = {v[0][i], v[1][i], v[2][i]};
-    const clip::PlaneFrameT<double> p(f);
+    const clip::PlaneFrameT<double> p(v[0][i], v[1][i], v[2][i]);
     const Eigen::Map<const Eigen::Vector3d> e1(p.e1), e2(p.e2), o(p.origin);
     if (!std::isfinite(v[5][i])) continue;
     const Eigen::Vector2d k((K - o).dot(e1), (K - o).dot(e2));
@@ -149,6 +147,13 @@ bool InitialLeg(const Trajectories3D& t,
   leg->frames.resize(n);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < kFrameSize; ++k) leg->frames[i][k] = v[k][i];
+    // The hip from its in-plane position to the camera frame (the frame
+    // block holds it in 3D: the plane passes through it).
+    const clip::PlaneFrameT<double> p(v[0][i], v[1][i], v[2][i]);
+    for (int a = 0; a < 3; ++a) {
+      leg->frames[i][2 + a] =
+          p.origin[a] + v[3][i] * p.e1[a] + v[4][i] * p.e2[a];
+    }
   }
   return true;
 }

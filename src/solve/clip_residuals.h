@@ -4,11 +4,13 @@
 // sd, so the cost is a negative log-posterior and the inverse of J^T J is
 // the posterior covariance.
 //
-// Blocks, per leg: a frame block per frame (kFrameSize: the plane n_u . X
-// = c with n_u = (nx, ny, 1), the hip's in-plane position (a, b), the
-// thigh's and shank's in-plane angles), a clip block (kClipSize: the link
-// lengths and the three markers' offsets along the plane's unit normal),
-// and one pelvis width for the clip.
+// Blocks, per leg: a frame block per frame (kFrameSize: the plane's normal
+// n_u = (nx, ny, 1), the hip in the camera frame (the plane passes through
+// it: turning the plane leaves the hip where it is, which the in-plane
+// coordinates of an earlier version did not, and the fit crept along that
+// curved valley), the thigh's and shank's in-plane angles), a clip block
+// (kClipSize: the link lengths and the three markers' offsets along the
+// plane's unit normal), and one pelvis width for the clip.
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
@@ -19,9 +21,9 @@
 
 namespace coplanar::clip {
 
-// nx, ny, c, a, b, theta_thigh, theta_shank, and the frame's deviation of
-// the thigh's and shank's marker-to-marker lengths from the clip's (skin
-// motion).
+// nx, ny, the hip (x, y, z), theta_thigh, theta_shank, and the frame's
+// deviation of the thigh's and shank's marker-to-marker lengths from the
+// clip's (skin motion).
 constexpr int kFrameSize = 9;
 // L_thigh, L_shank, offset_waist/knee/ankle along the normal, and the knee
 // marker's in-plane offset from the knee's flexion axis (along the thigh,
@@ -35,11 +37,12 @@ constexpr int kJoints = 3;  // waist, knee, ankle
 template <typename T>
 struct PlaneFrameT {
   T n[3], e1[3], e2[3], origin[3], distance;
-  explicit PlaneFrameT(const T* f) {
+  // A frame block: the plane through the hip (f[2..4]) with n_u = (f[0],
+  // f[1], 1).
+  explicit PlaneFrameT(const T* f)
+      : PlaneFrameT(f[0], f[1], f[0] * f[2] + f[1] * f[3] + f[4]) {}
+  PlaneFrameT(const T& nx, const T& ny, const T& c) {
     using std::sqrt;
-    const T& nx = f[0];
-    const T& ny = f[1];
-    const T& c = f[2];
     const T s2 = nx * nx + ny * ny + 1.0;
     const T s = sqrt(s2);
     n[0] = nx / s;
@@ -59,11 +62,12 @@ struct PlaneFrameT {
   }
 };
 
-// The hip (joint centre, on the plane), camera frame.
+// The hip (joint centre, on the plane), camera frame: its own parameters
+// (the plane passes through it, so turning the plane leaves it in place).
 template <typename T>
-void Hip(const PlaneFrameT<T>& p, const T* f, T* hip) {
+void Hip(const PlaneFrameT<T>& /*p*/, const T* f, T* hip) {
   for (int i = 0; i < 3; ++i) {
-    hip[i] = p.origin[i] + f[3] * p.e1[i] + f[4] * p.e2[i];
+    hip[i] = f[2 + i];
   }
 }
 

@@ -170,9 +170,9 @@ TEST(ClipModel, JacobiansMatchFiniteDifferences) {
   auto frame = [&](double* f) {
     f[0] = 0.3 * u(random);
     f[1] = 0.2 * u(random);
-    f[2] = 3.0 + 0.2 * u(random);
-    f[3] = 0.3 * u(random);
-    f[4] = -0.3 + 0.2 * u(random);
+    f[2] = 0.3 * u(random);  // the hip, camera frame
+    f[3] = -0.3 + 0.2 * u(random);
+    f[4] = 3.0 + 0.2 * u(random);
     f[5] = 1.57 + 0.3 * u(random);
     f[6] = 1.57 + 0.5 * u(random);
     f[7] = 0.01 * u(random);

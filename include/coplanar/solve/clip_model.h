@@ -5,7 +5,7 @@
 // over every frame of the clip and both legs at once (Ceres Solver).
 //
 // Unknowns, per leg: per frame a plane n_u . X = c with n_u = (nx, ny, 1)
-// (it may turn slowly: a random walk), the hip's in-plane position and the
+// (it may turn slowly: a random walk) through the hip's position, and the
 // in-plane angles of thigh and shank, and the frame's deviation of the two
 // link lengths from the clip's (skin motion); per clip the link lengths and
 // each marker's offset along the plane's normal. One pelvis width ties the
