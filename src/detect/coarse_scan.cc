@@ -1,6 +1,7 @@
 // The coarse colour scan: every step-th pixel through the look-up table,
 // runs of set samples per row joined into components (see detector.h).
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <vector>
 
@@ -33,30 +34,34 @@ const MarkerDetector::Impl::ChromaTable& MarkerDetector::Impl::ChromaTableFor(
   ChromaTable& table = chroma_tables[pixels.colour_key()];
   if (table.bits.empty()) {
     table.bits.assign(size_t{1} << 16, 0);
-    table.grey_reach = 128;
-    pixels.ForEachColour([&](int u, int v, const std::uint8_t* bgr) {
-      std::uint8_t bits = 0;
-      for (int k = 0; k < 256; ++k, bgr += 3) {
-        bits |= lut[LutIndex(bgr[0], bgr[1], bgr[2])];
-      }
-      table.bits[(u << 8) | v] = bits;
-      if (bits) {
-        table.grey_reach = std::min(
-            table.grey_reach, std::max(std::abs(u - 128), std::abs(v - 128)));
-      }
-    });
+    table.grey_reach.fill(128);
+    pixels.ForEachColour(
+        [&](int u, int v, const std::uint8_t* bgr, const std::uint8_t* luma) {
+          const int reach = std::max(std::abs(u - 128), std::abs(v - 128));
+          std::uint8_t bits = 0;
+          for (int k = 0; k < 256; ++k, bgr += 3) {
+            const std::uint8_t b = lut[LutIndex(bgr[0], bgr[1], bgr[2])];
+            bits |= b;
+            std::uint8_t& r = table.grey_reach[luma[k] >> 4];
+            if (b && reach < r) r = static_cast<std::uint8_t>(reach);
+          }
+          table.bits[(u << 8) | v] = bits;
+        });
   }
   return table;
 }
 
 namespace {
 
-// Whether the n chroma pairs u[k], v[k] all lie nearer grey than `reach`
-// in both u and v (branch-free: the compiler vectorises it).
-bool NearGrey(const std::uint8_t* u, const std::uint8_t* v, int n, int reach) {
+// Whether the n samples (luma y[2 k], chroma u[k], v[k]) all lie nearer
+// grey than their luma's reach, in both u and v (branch-free).
+bool NearGrey(const std::uint8_t* y, const std::uint8_t* u,
+              const std::uint8_t* v, int n,
+              const std::array<std::uint8_t, 16>& reach) {
   int far = 0;
   for (int k = 0; k < n; ++k) {
-    far |= (std::abs(u[k] - 128) >= reach) | (std::abs(v[k] - 128) >= reach);
+    const int r = reach[y[2 * k] >> 4];
+    far |= (std::abs(u[k] - 128) >= r) | (std::abs(v[k] - 128) >= r);
   }
   return far == 0;
 }
@@ -95,13 +100,16 @@ void MarkerDetector::Impl::CoarseScan(FramePixels* pixels, const cv::Rect& rect,
     const int y = rect.y + j * step;
     std::uint8_t any = 0;
     if (from_yuv) {
+      const std::uint8_t* luma =
+          yuv.y + static_cast<ptrdiff_t>(y) * yuv.y_stride;
       const std::uint8_t* u =
           yuv.u + static_cast<ptrdiff_t>(y / 2) * yuv.u_stride;
       const std::uint8_t* v =
           yuv.v + static_cast<ptrdiff_t>(y / 2) * yuv.v_stride;
       for (int i = 0, x = rect.x; i < cols; ++i, x += step) {
         if (runs_of_grey && i % kGreyRun == 0 && i + kGreyRun <= cols &&
-            NearGrey(u + x / 2, v + x / 2, kGreyRun, chroma->grey_reach)) {
+            NearGrey(luma + x, u + x / 2, v + x / 2, kGreyRun,
+                     chroma->grey_reach)) {
           std::fill(&row_bits[i], &row_bits[i] + kGreyRun, 0);
           i += kGreyRun - 1;
           x += (kGreyRun - 1) * step;

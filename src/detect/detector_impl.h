@@ -62,12 +62,13 @@ struct MarkerDetector::Impl {
   // bit is outside every leg's colour at any brightness: the coarse scan
   // skips it without converting it; the others are converted and looked
   // up in `lut` as before, so the scan finds the same samples.
-  // `grey_reach`: every chroma pair with a bit lies at least this far from
-  // grey (128, 128) in u or in v, so a run of samples all nearer is
-  // skipped at once.
+  // `grey_reach[y >> 4]`: every colour with a bit at that luma lies at
+  // least this far from grey (128, 128) in u or in v (saturation is
+  // relative to brightness: bright colours need more chroma), so a run of
+  // samples all nearer is skipped at once.
   struct ChromaTable {
     std::vector<std::uint8_t> bits;  // by u << 8 | v
-    int grey_reach = 0;
+    std::array<std::uint8_t, 16> grey_reach{};
   };
   mutable std::mutex chroma_mutex;
   mutable std::map<long, ChromaTable> chroma_tables;

@@ -465,6 +465,13 @@ ExportResult Analyse(const RunOptions& options, double height_m,
   return exported;
 }
 
+// Pass 2's queues (peak memory, issue 14): YUV frames decoded ahead of the
+// drawing, and BGR frames waiting for the overlay's encoder (6 MB each at
+// 1080p). Pass 2 is limited by the encoders, so short queues cost no
+// speed (measured: 720p, 2 cores).
+constexpr int kRenderPrefetchFrames = 2;
+constexpr int kOverlayQueueFrames = 2;
+
 // Pass 2: decode again, draw the overlay (and the animation), encode each
 // on its own thread.
 void RenderPass(const RunOptions& options, const ExportResult& exported,
@@ -477,6 +484,9 @@ void RenderPass(const RunOptions& options, const ExportResult& exported,
   auto t_render = Clock::now();
   VideoReaderOptions reader_options;
   reader_options.allow_truncated = options.track.allow_truncated;
+  // Drawing and encoding are slower than decoding: a short queue keeps up
+  // (each frame waiting is 3 MB of YUV at 1080p).
+  reader_options.prefetch_frames = kRenderPrefetchFrames;
   VideoReader reader(options.video_path, reader_options);
   const double fps = reader.fps() > 0 ? reader.fps()
                      : tracks.fps > 0 ? tracks.fps
@@ -489,7 +499,8 @@ void RenderPass(const RunOptions& options, const ExportResult& exported,
   // Each video encodes on its own thread while this one decodes and draws
   // the next frame (both cores busy; the same frames in the same order).
   EncodeQueue writer(std::make_unique<VideoWriter>(stage("overlay.mp4"), w, h,
-                                                   fps, options.video));
+                                                   fps, options.video),
+                     kOverlayQueueFrames);
   std::unique_ptr<AnimationRenderer> animation;
   std::unique_ptr<EncodeQueue> animation_writer;
   std::map<int, int> traj_row;
@@ -502,10 +513,16 @@ void RenderPass(const RunOptions& options, const ExportResult& exported,
             : WorldFloor();
     animation = std::make_unique<AnimationRenderer>(
         trajectories, result->markers, options.animation, floor);
+    // One encoder thread for the animation when the count is automatic:
+    // x264's frame threads each hold frames (3 threads: 20 MB more at
+    // 960x540), and the overlay's encoder and the decoder keep the cores
+    // busy anyway.
+    VideoWriterOptions animation_video = options.video;
+    if (animation_video.threads == 0) animation_video.threads = 1;
     animation_writer =
         std::make_unique<EncodeQueue>(std::make_unique<VideoWriter>(
             stage("animation.mp4"), options.animation.width,
-            options.animation.height, fps, options.video));
+            options.animation.height, fps, animation_video));
     for (int i = 0; i < trajectories.num_frames(); ++i) {
       traj_row[trajectories.frame[i]] = i;
     }

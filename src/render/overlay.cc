@@ -343,6 +343,115 @@ void OverlayRenderer::DrawLegend(const Scale& sc, cv::Mat* bgr) const {
        grey, 1);
 }
 
+cv::Point2d OverlayRenderer::PlotPoint(const cv::Rect& area, double t,
+                                       double deg) const {
+  const double t0 = angles_->time_s.front();
+  const double t1 = std::max(angles_->time_s.back(), t0 + 1e-6);
+  return cv::Point2d(area.x + (t - t0) / (t1 - t0) * area.width,
+                     area.y + area.height * (1.0 - deg / plot_max_deg_));
+}
+
+namespace {
+
+// Draws with `draw(image, colour)` on a premultiplied layer: the colour
+// onto `colour`, full coverage onto `coverage` (the same anti-aliased
+// shape, so each keeps "over" compositing of what was drawn before).
+template <typename DrawFn>
+void OnLayer(cv::Mat* colour, cv::Mat* coverage, const cv::Scalar& c,
+             DrawFn draw) {
+  draw(colour, c);
+  draw(coverage, cv::Scalar(255));
+}
+
+// frame = frame * (1 - coverage) + colour, over the box.
+void Composite(const cv::Mat& colour, const cv::Mat& coverage,
+               const cv::Rect& box, cv::Mat* frame) {
+  const cv::Rect r = box & cv::Rect(0, 0, frame->cols, frame->rows);
+  for (int y = r.y; y < r.br().y; ++y) {
+    std::uint8_t* out = frame->ptr<std::uint8_t>(y) + 3 * r.x;
+    const std::uint8_t* c =
+        colour.ptr<std::uint8_t>(y - box.y) + 3 * (r.x - box.x);
+    const std::uint8_t* a =
+        coverage.ptr<std::uint8_t>(y - box.y) + (r.x - box.x);
+    for (int x = 0; x < r.width; ++x, out += 3, c += 3) {
+      const int keep = 255 - a[x];
+      if (keep == 255) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int v = (out[k] * keep + 127) / 255 + c[k];
+        out[k] = static_cast<std::uint8_t>(std::min(v, 255));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void OverlayRenderer::UpdatePlotLayer(int traj_row, const Scale& sc,
+                                      const cv::Size& image,
+                                      const cv::Rect& box) const {
+  PlotLayer& p = plot_;
+  const int left_pad = static_cast<int>(std::lround(34 * sc.s));
+  const int top_pad = static_cast<int>(std::lround(24 * sc.s));
+  const int bottom_pad = static_cast<int>(std::lround(8 * sc.s));
+  const int right_pad = static_cast<int>(std::lround(8 * sc.s));
+  // Layer coordinates: the box's origin at (0, 0).
+  const cv::Rect area(left_pad, top_pad, box.width - left_pad - right_pad,
+                      box.height - top_pad - bottom_pad);
+  if (p.image != image || p.box != box || traj_row < p.drawn_to) {
+    p.image = image;
+    p.box = box;
+    p.area = area;
+    p.colour = cv::Mat::zeros(box.size(), CV_8UC3);
+    p.coverage = cv::Mat::zeros(box.size(), CV_8UC1);
+    p.drawn_to = 0;
+    const double font = 0.65 * sc.font;
+    // As Text() with thickness 1: its dark halo (on the layer: black,
+    // covering), then the letters.
+    auto text = [&](const std::string& s, cv::Point org, double f,
+                    const cv::Scalar& c) {
+      for (int pass = 0; pass < 2; ++pass) {
+        OnLayer(&p.colour, &p.coverage, pass == 0 ? cv::Scalar(0, 0, 0) : c,
+                [&](cv::Mat* m, cv::Scalar v) {
+                  cv::putText(*m, s, org, cv::FONT_HERSHEY_SIMPLEX, f, v,
+                              pass == 0 ? 3 : 1, cv::LINE_AA);
+                });
+      }
+    };
+    text("knee flexion (deg)", cv::Point(left_pad, int(17 * sc.s)), font,
+         cv::Scalar(255, 255, 255));
+    for (double g = 0; g <= plot_max_deg_ + 1e-9; g += 30) {
+      const cv::Point2d a = PlotPoint(area, angles_->time_s.front(), g);
+      const cv::Point2d b = PlotPoint(area, angles_->time_s.back(), g);
+      OnLayer(&p.colour, &p.coverage, cv::Scalar(90, 90, 90),
+              [&](cv::Mat* m, cv::Scalar v) { Line(m, a, b, v, 1); });
+      text(std::to_string(static_cast<int>(g)),
+           cv::Point(int(4 * sc.s), int(a.y + 4 * sc.s)), 0.8 * font,
+           cv::Scalar(200, 200, 200));
+    }
+  }
+  // Curves up to the current frame: bright where measured, dim from model.
+  const int last =
+      std::min(traj_row, static_cast<int>(angles_->frame.size()) - 1);
+  for (const LegAngles& l : angles_->legs) {
+    const cv::Scalar colour = LegColour(l.leg);
+    for (int i = std::max(1, p.drawn_to + 1); i <= last; ++i) {
+      const double a = l.knee_flexion_deg[i - 1], b = l.knee_flexion_deg[i];
+      if (!std::isfinite(a) || !std::isfinite(b)) continue;
+      const bool measured = l.source[i] == PointSource::kMeasured &&
+                            l.source[i - 1] == PointSource::kMeasured;
+      const cv::Point2d pa =
+          PlotPoint(p.area, angles_->time_s[i - 1], std::min(a, plot_max_deg_));
+      const cv::Point2d pb =
+          PlotPoint(p.area, angles_->time_s[i], std::min(b, plot_max_deg_));
+      OnLayer(&p.colour, &p.coverage, measured ? colour : Dim(colour, 0.65),
+              [&](cv::Mat* m, cv::Scalar v) {
+                Line(m, pa, pb, v, std::max(1, sc.line - 1 + measured));
+              });
+    }
+  }
+  p.drawn_to = std::max(p.drawn_to, last);
+}
+
 void OverlayRenderer::DrawPlot(int traj_row, const Scale& sc,
                                cv::Mat* bgr) const {
   if (!angles_ || angles_->frame.empty() || traj_row < 0) return;
@@ -358,49 +467,22 @@ void OverlayRenderer::DrawPlot(int traj_row, const Scale& sc,
   const cv::Rect area(box.x + left_pad, box.y + top_pad,
                       box.width - left_pad - right_pad,
                       box.height - top_pad - bottom_pad);
-  if (area.width < 10 || area.height < 10) return;
-  const double font = 0.65 * sc.font;
-  Text(bgr, "knee flexion (deg)",
-       cv::Point(box.x + left_pad, box.y + int(17 * sc.s)), font,
-       cv::Scalar(255, 255, 255), 1);
-  const double t0 = angles_->time_s.front();
-  const double t1 = std::max(angles_->time_s.back(), t0 + 1e-6);
-  auto px = [&](double t, double deg) {
-    return cv::Point2d(area.x + (t - t0) / (t1 - t0) * area.width,
-                       area.y + area.height * (1.0 - deg / plot_max_deg_));
-  };
-  // Grid every 30°.
-  for (double g = 0; g <= plot_max_deg_ + 1e-9; g += 30) {
-    const cv::Point2d a = px(t0, g), b = px(t1, g);
-    Line(bgr, a, b, cv::Scalar(90, 90, 90), 1);
-    Text(bgr, std::to_string(static_cast<int>(g)),
-         cv::Point(box.x + int(4 * sc.s), int(a.y + 4 * sc.s)), 0.8 * font,
-         cv::Scalar(200, 200, 200), 1);
-  }
-  // Curves up to the current frame: bright where measured, dim from model.
+  if (area.width < 10 || area.height < 10 || box.x < 0 || box.y < 0) return;
+  UpdatePlotLayer(traj_row, sc, bgr->size(), box);
+  Composite(plot_.colour, plot_.coverage, box, bgr);
+  // The current values and the cursor, on top.
   for (const LegAngles& l : angles_->legs) {
-    const cv::Scalar colour = LegColour(l.leg);
-    for (int i = 1;
-         i <= traj_row && i < static_cast<int>(angles_->frame.size()); ++i) {
-      const double a = l.knee_flexion_deg[i - 1], b = l.knee_flexion_deg[i];
-      if (!std::isfinite(a) || !std::isfinite(b)) continue;
-      const bool measured = l.source[i] == PointSource::kMeasured &&
-                            l.source[i - 1] == PointSource::kMeasured;
-      Line(bgr, px(angles_->time_s[i - 1], std::min(a, plot_max_deg_)),
-           px(angles_->time_s[i], std::min(b, plot_max_deg_)),
-           measured ? colour : Dim(colour, 0.65),
-           std::max(1, sc.line - 1 + measured));
-    }
     const double now = l.knee_flexion_deg[traj_row];
     if (std::isfinite(now)) {
-      Circle(bgr, px(angles_->time_s[traj_row], std::min(now, plot_max_deg_)),
-             std::max(2.0, 0.45 * sc.radius), colour, -1);
+      Circle(bgr,
+             PlotPoint(area, angles_->time_s[traj_row],
+                       std::min(now, plot_max_deg_)),
+             std::max(2.0, 0.45 * sc.radius), LegColour(l.leg), -1);
     }
   }
-  // Cursor at the current time.
   const double now_t = angles_->time_s[traj_row];
-  Line(bgr, px(now_t, 0), px(now_t, plot_max_deg_), cv::Scalar(230, 230, 230),
-       1);
+  Line(bgr, PlotPoint(area, now_t, 0), PlotPoint(area, now_t, plot_max_deg_),
+       cv::Scalar(230, 230, 230), 1);
 }
 
 bool OverlayRenderer::Draw(int frame_index, cv::Mat* bgr) const {

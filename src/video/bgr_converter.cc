@@ -169,7 +169,8 @@ void BgrConverter::ConvertRegion(const AVFrame* frame, int x, int y, int width,
 
 void BgrConverter::ForEachColour(
     const AVFrame* frame,
-    const std::function<void(int u, int v, const std::uint8_t* bgr)>& visit) {
+    const std::function<void(int u, int v, const std::uint8_t* bgr,
+                             const std::uint8_t* luma)>& visit) {
   // One chroma value of U per image: a chroma row per V, 64 samples along
   // it whose 2x2 luma blocks hold Y = 4 cx + 2 dy + dx, so that each row
   // pair carries all 256 lumas of (U, V). 128 x 512 pixels: the region
@@ -191,6 +192,8 @@ void BgrConverter::ForEachColour(
               static_cast<std::uint8_t>(cy));
   }
   cv::Mat bgr(kH, kW, CV_8UC3);  // continuous: rows 2 V, 2 V + 1 adjoin
+  std::uint8_t luma[256];        // of each pixel of such a row pair
+  for (int k = 0; k < 256; ++k) luma[k] = y[(k / kW) * kW + k % kW];
   for (int uu = 0; uu < 256; ++uu) {
     std::fill(u.begin(), u.end(), static_cast<std::uint8_t>(uu));
     const uint8_t* src[4] = {y.data(), u.data(), v.data(), nullptr};
@@ -199,7 +202,7 @@ void BgrConverter::ForEachColour(
     int dst_stride[4] = {static_cast<int>(bgr.step[0]), 0, 0, 0};
     sws_scale(ctx.get(), src, src_stride, 0, kH, dst, dst_stride);
     for (int vv = 0; vv < 256; ++vv) {
-      visit(uu, vv, bgr.ptr<std::uint8_t>(2 * vv));
+      visit(uu, vv, bgr.ptr<std::uint8_t>(2 * vv), luma);
     }
   }
 }

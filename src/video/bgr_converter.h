@@ -38,12 +38,13 @@ class BgrConverter {
                      cv::Mat* out);
 
   // Every (Y, U, V) converted as `frame` would be (its format, colour
-  // matrix and range; CanConvertRegions(frame)): visit(u, v, bgr) with the
-  // 256 BGR triplets of luma 0..255 (in no particular order) for each
-  // chroma pair.
+  // matrix and range; CanConvertRegions(frame)): visit(u, v, bgr, luma)
+  // with the 256 BGR triplets of luma 0..255 (in the order of luma[]) for
+  // each chroma pair.
   void ForEachColour(
       const AVFrame* frame,
-      const std::function<void(int u, int v, const std::uint8_t* bgr)>& visit);
+      const std::function<void(int u, int v, const std::uint8_t* bgr,
+                               const std::uint8_t* luma)>& visit);
 
   // Region columns: a multiple of the converter's 8- and 16-pixel SIMD
   // blocks, so that no block straddles a region's side.

@@ -44,8 +44,8 @@ long FramePixels::colour_key() const {
 }
 
 void FramePixels::ForEachColour(
-    const std::function<void(int u, int v, const std::uint8_t* bgr)>& visit)
-    const {
+    const std::function<void(int u, int v, const std::uint8_t* bgr,
+                             const std::uint8_t* luma)>& visit) const {
   if (!source_ || !source_->tiles) return;
   source_->converter->ForEachColour(source_->frame.get(), visit);
 }

@@ -46,6 +46,8 @@ class OverlayRenderer {
 
   // Draws the overlay of video frame `frame_index` onto `bgr` (CV_8UC3).
   // A frame the tracks do not know is left untouched (returns false).
+  // Not thread-safe (the plot's layer is kept between calls); frames in
+  // increasing order are cheapest.
   bool Draw(int frame_index, cv::Mat* bgr) const;
 
  private:
@@ -62,6 +64,11 @@ class OverlayRenderer {
                 cv::Mat* bgr) const;
   void DrawLegend(const Scale& sc, cv::Mat* bgr) const;
   void DrawPlot(int traj_row, const Scale& sc, cv::Mat* bgr) const;
+  // The plot's title, grid and curves up to traj_row in `plot_` (drawn
+  // once, the curves extended frame by frame).
+  void UpdatePlotLayer(int traj_row, const Scale& sc, const cv::Size& image,
+                       const cv::Rect& box) const;
+  cv::Point2d PlotPoint(const cv::Rect& area, double t, double deg) const;
 
   const Tracks2D& tracks_;
   const Trajectories3D* trajectories_;
@@ -72,6 +79,20 @@ class OverlayRenderer {
   std::map<int, int> track_row_of_frame_;
   std::map<int, int> traj_row_of_frame_;
   double plot_max_deg_ = 90.0;
+  // The plot's drawing over a transparent background, premultiplied:
+  // colour (CV_8UC3) and coverage (CV_8UC1) of its box, composited over
+  // the shaded frame (Porter-Duff "over", what drawing on the frame
+  // itself gives, to the rounding). Frames drawn in order extend its
+  // curves by one segment, so a frame costs the same at the clip's end as
+  // at its start (drawing every segment again grew with the clip's
+  // length); an earlier frame redraws it.
+  struct PlotLayer {
+    cv::Size image;  // frame size it was drawn for
+    cv::Rect box, area;
+    cv::Mat colour, coverage;
+    int drawn_to = -1;  // curves drawn up to this trajectory row
+  };
+  mutable PlotLayer plot_;
 };
 
 }  // namespace coplanar

@@ -45,12 +45,12 @@ class FramePixels {
   // same BGR for the same (Y, U, V).
   long colour_key() const;
   // With Planes(): every colour of the conversion, as libswscale gives
-  // it for this frame: visit(u, v, bgr) for each chroma pair, `bgr` the
-  // 256 BGR triplets of luma 0..255 in no particular order (16.7 M
-  // pixels converted: ~10 ms).
+  // it for this frame: visit(u, v, bgr, luma) for each chroma pair, `bgr`
+  // the 256 BGR triplets of luma 0..255 in the order luma[0..255] gives
+  // (16.7 M pixels converted: ~10 ms).
   void ForEachColour(
-      const std::function<void(int u, int v, const std::uint8_t* bgr)>& visit)
-      const;
+      const std::function<void(int u, int v, const std::uint8_t* bgr,
+                               const std::uint8_t* luma)>& visit) const;
 
   // The decoded frame behind it (private to the video module).
   struct Source;
