@@ -8,24 +8,74 @@
 
 namespace coplanar::clip {
 
-bool BandedCovariance::Compute(const std::vector<double*>& banded,
-                               const std::vector<double*>& shared,
-                               ceres::Problem* problem) {
-  ok_ = false;
-  blocks_.clear();
-  std::vector<double*> order = banded;
-  order.insert(order.end(), shared.begin(), shared.end());
-  int offset = 0;
-  for (size_t b = 0; b < order.size(); ++b) {
-    const int size = problem->ParameterBlockSize(order[b]);
-    blocks_[order[b]] = {offset, size};
-    offset += size;
-    if (b + 1 == banded.size()) n_band_ = offset;
-  }
-  if (banded.empty()) n_band_ = 0;
-  n_shared_ = offset - n_band_;
-  const int n = offset;
+namespace {
 
+// The Cholesky factor of J^T J, split as the band (n_band x n_band, lower,
+// width `width`), its border rows (the shared parameters against the band)
+// and the corner (shared against shared; after the factorisation, the
+// Schur complement of the band).
+struct BandedFactor {
+  int width = 0, nb = 0, m = 0;
+  std::vector<double> band;    // band[j * (width + 1) + (i - j)]
+  std::vector<double> border;  // border[g * nb + j]
+  Eigen::MatrixXd corner;      // lower triangle
+
+  // Copies the lower triangle of H, whose band part has bandwidth `width`.
+  void Load(const Eigen::SparseMatrix<double>& H) {
+    const int w = width + 1, n = nb + m;
+    band.assign(size_t(nb) * w, 0.0);
+    border.assign(size_t(m) * nb, 0.0);
+    corner = Eigen::MatrixXd::Zero(m, m);
+    for (int j = 0; j < n; ++j) {
+      for (Eigen::SparseMatrix<double>::InnerIterator it(H, j); it; ++it) {
+        const int i = int(it.row());
+        if (i < j) continue;
+        if (j >= nb) {
+          corner(i - nb, j - nb) = it.value();
+        } else if (i >= nb) {
+          border[size_t(i - nb) * nb + j] = it.value();
+        } else {
+          band[size_t(j) * w + (i - j)] = it.value();
+        }
+      }
+    }
+  }
+
+  // Cholesky, right-looking: the band, its border rows, then the corner.
+  // False when a pivot is not positive.
+  bool Factorise() {
+    const int w = width + 1;
+    for (int j = 0; j < nb; ++j) {
+      double* col = &band[size_t(j) * w];
+      if (!(col[0] > 0.0)) return false;
+      const double d = std::sqrt(col[0]);
+      col[0] = d;
+      const int rows = std::min(width, nb - 1 - j);
+      for (int k = 1; k <= rows; ++k) col[k] /= d;
+      for (int g = 0; g < m; ++g) border[size_t(g) * nb + j] /= d;
+      for (int k1 = 1; k1 <= rows; ++k1) {
+        double* target = &band[size_t(j + k1) * w];
+        const double l1 = col[k1];
+        if (l1 == 0.0) continue;
+        for (int k2 = k1; k2 <= rows; ++k2) target[k2 - k1] -= col[k2] * l1;
+        for (int g = 0; g < m; ++g) {
+          border[size_t(g) * nb + j + k1] -= border[size_t(g) * nb + j] * l1;
+        }
+      }
+      for (int g = 0; g < m; ++g) {
+        const double lg = border[size_t(g) * nb + j];
+        if (lg == 0.0) continue;
+        for (int h = 0; h <= g; ++h)
+          corner(g, h) -= lg * border[size_t(h) * nb + j];
+      }
+    }
+    return true;
+  }
+};
+
+// J^T J of `problem` at its parameters, blocks in `order`.
+bool Information(const std::vector<double*>& order, int n,
+                 ceres::Problem* problem, Eigen::SparseMatrix<double>* H) {
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = order;
   evaluate.apply_loss_function = true;
@@ -44,69 +94,77 @@ bool BandedCovariance::Compute(const std::vector<double*>& banded,
   Eigen::SparseMatrix<double> J(crs.num_rows, n);
   J.setFromTriplets(entries.begin(), entries.end());
   const Eigen::SparseMatrix<double> JT = J.transpose();
-  const Eigen::SparseMatrix<double> H = JT * J;
+  *H = JT * J;
+  return true;
+}
 
-  width_ = 0;
-  for (int j = 0; j < n_band_; ++j) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(H, j); it; ++it) {
-      if (it.row() < n_band_) width_ = std::max(width_, int(it.row()) - j);
-    }
-  }
-  const int w = width_ + 1, nb = n_band_, m = n_shared_;
-  std::vector<double> L(size_t(nb) * w, 0.0), G(size_t(m) * nb, 0.0);
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, m);
-  for (int j = 0; j < n; ++j) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(H, j); it; ++it) {
-      const int i = int(it.row());
-      if (i < j) continue;
-      if (j >= nb) {
-        C(i - nb, j - nb) = it.value();
-      } else if (i >= nb) {
-        G[size_t(i - nb) * nb + j] = it.value();
-      } else {
-        L[size_t(j) * w + (i - j)] = it.value();
-      }
-    }
-  }
-  // Cholesky, right-looking: the band, its border rows, then the corner.
+// The band part's bandwidth of H (its first nb rows and columns).
+int BandWidth(const Eigen::SparseMatrix<double>& H, int nb) {
+  int width = 0;
   for (int j = 0; j < nb; ++j) {
-    double* col = &L[size_t(j) * w];
-    if (!(col[0] > 0.0)) return false;
-    const double d = std::sqrt(col[0]);
-    col[0] = d;
-    const int rows = std::min(width_, nb - 1 - j);
-    for (int k = 1; k <= rows; ++k) col[k] /= d;
-    for (int g = 0; g < m; ++g) G[size_t(g) * nb + j] /= d;
-    for (int k1 = 1; k1 <= rows; ++k1) {
-      double* target = &L[size_t(j + k1) * w];
-      const double l1 = col[k1];
-      if (l1 == 0.0) continue;
-      for (int k2 = k1; k2 <= rows; ++k2) target[k2 - k1] -= col[k2] * l1;
-      for (int g = 0; g < m; ++g) {
-        G[size_t(g) * nb + j + k1] -= G[size_t(g) * nb + j] * l1;
-      }
-    }
-    for (int g = 0; g < m; ++g) {
-      const double lg = G[size_t(g) * nb + j];
-      if (lg == 0.0) continue;
-      for (int h = 0; h <= g; ++h) C(g, h) -= lg * G[size_t(h) * nb + j];
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, j); it; ++it) {
+      if (it.row() < nb) width = std::max(width, int(it.row()) - j);
     }
   }
+  return width;
+}
+
+}  // namespace
+
+bool BandedCovariance::Compute(const std::vector<double*>& banded,
+                               const std::vector<double*>& shared,
+                               ceres::Problem* problem) {
+  ok_ = false;
+  blocks_.clear();
+  std::vector<double*> order = banded;
+  order.insert(order.end(), shared.begin(), shared.end());
+  int offset = 0;
+  for (size_t b = 0; b < order.size(); ++b) {
+    const int size = problem->ParameterBlockSize(order[b]);
+    blocks_[order[b]] = {offset, size};
+    offset += size;
+    if (b + 1 == banded.size()) n_band_ = offset;
+  }
+  if (banded.empty()) n_band_ = 0;
+  n_shared_ = offset - n_band_;
+
+  Eigen::SparseMatrix<double> H;
+  if (!Information(order, offset, problem, &H)) return false;
+  width_ = BandWidth(H, n_band_);
+  BandedFactor factor;
+  factor.width = width_;
+  factor.nb = n_band_;
+  factor.m = n_shared_;
+  factor.Load(H);
+  if (!factor.Factorise()) return false;
+  if (!InvertCorner(factor.corner)) return false;
+  InvertBand(factor.band, factor.border);
+  ok_ = true;
+  return true;
+}
+
+bool BandedCovariance::InvertCorner(const Eigen::MatrixXd& schur) {
   // The shared parameters' covariance: the inverse of what remains of
   // their block (the Schur complement of the band).
-  Eigen::MatrixXd S = C.selfadjointView<Eigen::Lower>();
+  const int m = n_shared_;
+  const Eigen::MatrixXd S = schur.selfadjointView<Eigen::Lower>();
   corner_.assign(size_t(m) * m, 0.0);
-  if (m > 0) {
-    const Eigen::LLT<Eigen::MatrixXd> llt(S);
-    if (llt.info() != Eigen::Success) return false;
-    const Eigen::MatrixXd inverse = llt.solve(Eigen::MatrixXd::Identity(m, m));
-    for (int g = 0; g < m; ++g) {
-      for (int h = 0; h < m; ++h) corner_[size_t(g) * m + h] = inverse(g, h);
-    }
+  if (m == 0) return true;
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd inverse = llt.solve(Eigen::MatrixXd::Identity(m, m));
+  for (int g = 0; g < m; ++g) {
+    for (int h = 0; h < m; ++h) corner_[size_t(g) * m + h] = inverse(g, h);
   }
+  return true;
+}
+
+void BandedCovariance::InvertBand(const std::vector<double>& L,
+                                  const std::vector<double>& G) {
   // Takahashi, band columns last to first: for i in the pattern of column
   // j, Sigma(i, j) = -(1 / L(j, j)) sum_k L(k, j) Sigma(k, i), and
   // Sigma(j, j) = 1 / L(j, j)^2 - (1 / L(j, j)) sum_k L(k, j) Sigma(k, j).
+  const int w = width_ + 1, nb = n_band_, m = n_shared_;
   band_.assign(size_t(nb) * w, 0.0);
   border_.assign(size_t(m) * nb, 0.0);
   auto sigma = [&](int a, int b) {  // both in the pattern already computed
@@ -152,8 +210,6 @@ bool BandedCovariance::Compute(const std::vector<double*>& banded,
     }
     band_[size_t(j) * w] = diagonal;
   }
-  ok_ = true;
-  return true;
 }
 
 double BandedCovariance::At(int i, int j) const {

@@ -32,6 +32,11 @@ class BandedCovariance {
   // Element (i, j) of the inverse, i >= j, on the factor's pattern; NaN
   // off it.
   double At(int i, int j) const;
+  // Compute's last steps: corner_ from the Schur complement of the band
+  // (false when it is not positive definite), then band_ and border_ from
+  // the factor's band L and border G (Takahashi's recursion).
+  bool InvertCorner(const Eigen::MatrixXd& schur);
+  void InvertBand(const std::vector<double>& L, const std::vector<double>& G);
   int n_band_ = 0, n_shared_ = 0, width_ = 0;
   std::vector<double> band_;    // band_[j * (width_ + 1) + (i - j)]
   std::vector<double> border_;  // border_[g * n_band_ + j]: row nb + g
