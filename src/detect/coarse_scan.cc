@@ -66,6 +66,56 @@ bool NearGrey(const std::uint8_t* y, const std::uint8_t* u,
   return far == 0;
 }
 
+// Appends row j's runs of `bit` in row_bits (cols samples) to `r`, joined
+// (8-connectivity) with the previous row's runs r[prev_begin, prev_end).
+void AddRowRuns(const std::uint8_t* row_bits, int cols, int j, std::uint8_t bit,
+                int prev_begin, int prev_end, std::vector<Run>& r) {
+  for (int i = 0; i < cols;) {
+    if (!(row_bits[i] & bit)) {
+      ++i;
+      continue;
+    }
+    int k = i;
+    while (k + 1 < cols && (row_bits[k + 1] & bit)) ++k;
+    const int index = static_cast<int>(r.size());
+    r.push_back({j, i, k, index});
+    // Union with the runs of the previous row that touch it.
+    for (int q = prev_begin; q < prev_end; ++q) {
+      if (r[q].x1 < i - 1) continue;
+      if (r[q].x0 > k + 1) break;
+      const int a = FindRoot(r, q), c = FindRoot(r, index);
+      if (a != c) r[std::max(a, c)].parent = std::min(a, c);
+    }
+    i = k + 1;
+  }
+}
+
+// A component's bounding box in coarse samples, and its sample count.
+struct Box {
+  int x0, y0, x1, y1;
+  long count;
+};
+
+// The components of the runs `r`, by their union-find roots.
+std::vector<Box> ComponentBoxes(std::vector<Run>& r) {
+  std::vector<int> box_of(r.size(), -1);
+  std::vector<Box> boxes;
+  for (size_t i = 0; i < r.size(); ++i) {
+    const int root = FindRoot(r, static_cast<int>(i));
+    if (box_of[root] < 0) {
+      box_of[root] = static_cast<int>(boxes.size());
+      boxes.push_back({r[i].x0, r[i].row, r[i].x1, r[i].row, 0});
+    }
+    Box& b = boxes[box_of[root]];
+    b.x0 = std::min(b.x0, r[i].x0);
+    b.x1 = std::max(b.x1, r[i].x1);
+    b.y0 = std::min(b.y0, r[i].row);
+    b.y1 = std::max(b.y1, r[i].row);
+    b.count += r[i].x1 - r[i].x0 + 1;
+  }
+  return boxes;
+}
+
 }  // namespace
 
 void MarkerDetector::Impl::CoarseScan(FramePixels* pixels, const cv::Rect& rect,
@@ -134,58 +184,22 @@ void MarkerDetector::Impl::CoarseScan(FramePixels* pixels, const cv::Rect& rect,
       }
     }
     for (int l = 0; l < num_legs; ++l) {
-      std::vector<Run>& r = runs[l];
-      const int begin = static_cast<int>(r.size());
+      const int begin = static_cast<int>(runs[l].size());
       const std::uint8_t bit = static_cast<std::uint8_t>(1u << l);
       if (any & bit) {
-        for (int i = 0; i < cols;) {
-          if (!(row_bits[i] & bit)) {
-            ++i;
-            continue;
-          }
-          int k = i;
-          while (k + 1 < cols && (row_bits[k + 1] & bit)) ++k;
-          const int index = static_cast<int>(r.size());
-          r.push_back({j, i, k, index});
-          // Union with the runs of the previous row that touch it.
-          for (int q = prev_begin[l]; q < prev_end[l]; ++q) {
-            if (r[q].x1 < i - 1) continue;
-            if (r[q].x0 > k + 1) break;
-            const int a = FindRoot(r, q), c = FindRoot(r, index);
-            if (a != c) r[std::max(a, c)].parent = std::min(a, c);
-          }
-          i = k + 1;
-        }
+        AddRowRuns(row_bits.data(), cols, j, bit, prev_begin[l], prev_end[l],
+                   runs[l]);
       }
       prev_begin[l] = begin;
-      prev_end[l] = static_cast<int>(r.size());
+      prev_end[l] = static_cast<int>(runs[l].size());
     }
   }
   if (stats) stats->pixels_scanned += static_cast<long>(rows) * cols;
   const double sample_area = static_cast<double>(step) * step;
   const double max_extent = 2.5 * markers.max_radius_px + 2 * step;
-  struct Box {
-    int x0, y0, x1, y1;
-    long count;
-  };
   for (int l = 0; l < num_legs; ++l) {
-    std::vector<Run>& r = runs[l];
-    if (r.empty()) continue;
-    std::vector<int> box_of(r.size(), -1);
-    std::vector<Box> boxes;
-    for (size_t i = 0; i < r.size(); ++i) {
-      const int root = FindRoot(r, static_cast<int>(i));
-      if (box_of[root] < 0) {
-        box_of[root] = static_cast<int>(boxes.size());
-        boxes.push_back({r[i].x0, r[i].row, r[i].x1, r[i].row, 0});
-      }
-      Box& b = boxes[box_of[root]];
-      b.x0 = std::min(b.x0, r[i].x0);
-      b.x1 = std::max(b.x1, r[i].x1);
-      b.y0 = std::min(b.y0, r[i].row);
-      b.y1 = std::max(b.y1, r[i].row);
-      b.count += r[i].x1 - r[i].x0 + 1;
-    }
+    if (runs[l].empty()) continue;
+    const std::vector<Box> boxes = ComponentBoxes(runs[l]);
     if (stats) stats->coarse_components += static_cast<long>(boxes.size());
     for (const Box& b : boxes) {
       const double area = b.count * sample_area;
