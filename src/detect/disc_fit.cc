@@ -192,6 +192,8 @@ namespace {
 using Params = Eigen::Matrix<double, 6, 1>;
 constexpr int kTheta = 4, kOffset = 5;
 constexpr int kParams = 6;
+// The occluded fit's numeric-derivative step (pixels, radians).
+constexpr double kOccludedStep = 1e-5;
 
 // Covered fraction of a disc cut by a chord at signed distance t radii
 // from its centre (the part beyond the chord).
@@ -212,36 +214,32 @@ double VisibleCoverage(double qx, double qy, const Params& x) {
 
 }  // namespace
 
-DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
-                        int origin_x, int origin_y, double floor,
-                        const Eigen::Vector2d& init_centre, double init_radius,
-                        double prior_area_radius,
-                        const DiscFitOptions& options) {
-  DiscFit fit;
-  if (!(init_radius > 0) || width < 3 || height < 3) return fit;
-  const bool prior = prior_area_radius > 0;
-  const double prior_sd = options.radius_prior_fraction * prior_area_radius;
-  double observed = 0, mx = 0, my = 0;
+namespace {
+
+// The occluded disc's first parameters: the circle where it was seen, and
+// the occluder opposite the blob's weight centroid from the circle's
+// centre, its chord where it hides the weight missing (of a whole disc of
+// radius whole_radius). `observed` receives the blob's total weight.
+Params OccluderStart(const std::vector<float>& weight, int width, int height,
+                     double floor, const Eigen::Vector2d& init_centre,
+                     double init_radius, double whole_radius,
+                     const DiscFitOptions& options, double* observed) {
+  double mx = 0, my = 0;
+  *observed = 0;
   for (int y = 0; y < height; ++y) {
     for (int xx = 0; xx < width; ++xx) {
       const float w = weight[size_t(y) * width + xx];
-      observed += w, mx += w * xx, my += w * y;
+      *observed += w, mx += w * xx, my += w * y;
     }
   }
-  auto area_radius = [&](double r, double s) {
-    return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
-  };
-  // The occluder starts opposite the blob's weight centroid from the
-  // circle's centre, its chord where it hides the weight missing.
   Params x;
   x << init_centre.x(), init_centre.y(), init_radius, options.blur_px, 0.0,
       init_radius + 4 * options.max_blur_px;
-  if (observed > 0) {
+  if (*observed > 0) {
     const Eigen::Vector2d u =
-        Eigen::Vector2d(mx / observed, my / observed) - init_centre;
-    const double whole = DiscWeightArea(prior ? prior_area_radius : init_radius,
-                                        options.blur_px, floor);
-    const double covered = std::clamp(1 - observed / whole, 0.0, 0.9);
+        Eigen::Vector2d(mx / *observed, my / *observed) - init_centre;
+    const double whole = DiscWeightArea(whole_radius, options.blur_px, floor);
+    const double covered = std::clamp(1 - *observed / whole, 0.0, 0.9);
     if (u.norm() > 0.02 * init_radius && covered > 0.01) {
       x[kTheta] = std::atan2(-u.y(), -u.x());
       double lo = -1, hi = 1;
@@ -252,6 +250,48 @@ DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
       x[kOffset] = 0.5 * (lo + hi) * init_radius;
     }
   }
+  return x;
+}
+
+// The fit at the solution x, its sd from the normal matrix and the noise.
+DiscFit OccludedFit(const Params& x,
+                    Eigen::Matrix<double, kParams, kParams> normal,
+                    double noise2, double observed, double area_radius,
+                    const DiscFitOptions& options) {
+  DiscFit fit;
+  for (int k = 0; k < kParams; ++k) normal(k, k) += 1e-9;
+  const Eigen::Matrix<double, kParams, kParams> cov =
+      options.correlated_pixels * noise2 * normal.inverse();
+  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
+  fit.ok = true;
+  fit.centre = x.head<2>();
+  fit.radius = x[2];
+  fit.blur_px = x[3];
+  fit.area_radius = area_radius;
+  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
+  const double model = M_PI * fit.area_radius * fit.area_radius;
+  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
+  return fit;
+}
+
+}  // namespace
+
+DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
+                        int origin_x, int origin_y, double floor,
+                        const Eigen::Vector2d& init_centre, double init_radius,
+                        double prior_area_radius,
+                        const DiscFitOptions& options) {
+  DiscFit fit;
+  if (!(init_radius > 0) || width < 3 || height < 3) return fit;
+  const bool prior = prior_area_radius > 0;
+  const double prior_sd = options.radius_prior_fraction * prior_area_radius;
+  double observed = 0;
+  Params x = OccluderStart(weight, width, height, floor, init_centre,
+                           init_radius, prior ? prior_area_radius : init_radius,
+                           options, &observed);
+  auto area_radius = [&](double r, double s) {
+    return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
+  };
   const int bx =
       Subsampled(weight, width, height, origin_x, origin_y, 1, 0) ? 2 : 1;
   const int by =
@@ -270,7 +310,6 @@ DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
     }
     return c / pixels;
   };
-  constexpr double kStep = 1e-5;
   // Levenberg-Marquardt from x (numeric derivatives: the model is only
   // fitted to blobs judged partly covered).
   struct Solution {
@@ -301,8 +340,8 @@ DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
           if (slope > 0) {
             for (int k = 0; k < kParams; ++k) {
               Params xk = x;
-              xk[k] += kStep;
-              jac[k] = -slope * (block(px, py, xk) - c) / kStep;
+              xk[k] += kOccludedStep;
+              jac[k] = -slope * (block(px, py, xk) - c) / kOccludedStep;
             }
           }
           // Colour missing where the model predicts it costs as colour the
@@ -354,22 +393,8 @@ DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
   };
   const Solution best = solve(x);
   if (best.failed) return fit;
-  x = best.x;
-  Eigen::Matrix<double, kParams, kParams> normal = best.normal;
-  const double noise2 = best.noise2;
-  for (int k = 0; k < kParams; ++k) normal(k, k) += 1e-9;
-  const Eigen::Matrix<double, kParams, kParams> cov =
-      options.correlated_pixels * noise2 * normal.inverse();
-  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
-  fit.ok = true;
-  fit.centre = x.head<2>();
-  fit.radius = x[2];
-  fit.blur_px = x[3];
-  fit.area_radius = area_radius(x[2], x[3]);
-  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
-  const double model = M_PI * fit.area_radius * fit.area_radius;
-  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
-  return fit;
+  return OccludedFit(best.x, best.normal, best.noise2, observed,
+                     area_radius(best.x[2], best.x[3]), options);
 }
 
 }  // namespace coplanar
