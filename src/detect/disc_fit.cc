@@ -71,6 +71,33 @@ double DiscWeightArea(double radius, double blur_px, double floor) {
   return M_PI * inner * inner + 2 * M_PI * sum * h;
 }
 
+namespace {
+
+// Adds the radius prior to the normal equations of a disc fit whose
+// parameters start (cx, cy, R, s): the residual (sqrt(A(R, s) / pi) - rho)
+// / sd in pixel-residual units (times the weights' noise sd, noise2 its
+// square), numeric derivatives.
+template <int N>
+void AddRadiusPrior(const Eigen::Matrix<double, N, 1>& x, double floor,
+                    double prior_area_radius, double prior_sd, double weight,
+                    double noise2, Eigen::Matrix<double, N, N>* jtj,
+                    Eigen::Matrix<double, N, 1>* jte) {
+  auto area_radius = [&](double r, double s) {
+    return std::sqrt(DiscWeightArea(r, s, floor) / M_PI);
+  };
+  const double a = area_radius(x[2], x[3]);
+  const double hr = 1e-3, hs = 1e-3;
+  const double da_dr = (area_radius(x[2] + hr, x[3]) - a) / hr;
+  const double da_ds = (area_radius(x[2], x[3] + hs) - a) / hs;
+  const double scale = weight * noise2 / (prior_sd * prior_sd);
+  Eigen::Matrix<double, N, 1> jp = Eigen::Matrix<double, N, 1>::Zero();
+  jp[2] = da_dr, jp[3] = da_ds;
+  *jtj += scale * jp * jp.transpose();
+  *jte += scale * jp * (a - prior_area_radius);
+}
+
+}  // namespace
+
 DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
                 int origin_x, int origin_y, double floor,
                 const Eigen::Vector2d& init_centre, double init_radius,
@@ -144,17 +171,8 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
     noise2 = std::max(1e-4, wsum > 0 ? ss / wsum : 0.0);
     normal = jtj;
     if (prior) {
-      // Prior residual (sqrt(A(R, s) / pi) - rho) / sd, in pixel-residual
-      // units (times the weights' noise sd); numeric derivatives.
-      const double a = area_radius(x[2], x[3]);
-      const double hr = 1e-3, hs = 1e-3;
-      const double da_dr = (area_radius(x[2] + hr, x[3]) - a) / hr;
-      const double da_ds = (area_radius(x[2], x[3] + hs) - a) / hs;
-      const double scale =
-          options.radius_prior_weight * noise2 / (prior_sd * prior_sd);
-      const Eigen::Vector4d jp(0, 0, da_dr, da_ds);
-      jtj += scale * jp * jp.transpose();
-      jte += scale * jp * (a - prior_area_radius);
+      AddRadiusPrior<4>(x, floor, prior_area_radius, prior_sd,
+                        options.radius_prior_weight, noise2, &jtj, &jte);
       normal = jtj;
     }
     // Levenberg damping keeps the blur and radius steps sane.
@@ -358,16 +376,9 @@ DiscFit FitOccludedDisc(const std::vector<float>& weight, int width, int height,
       noise2 = std::max(1e-4, wsum > 0 ? ss / wsum : 0.0);
       normal = jtj;
       if (prior) {
-        const double a = area_radius(x[2], x[3]);
-        const double hr = 1e-3, hs = 1e-3;
-        const double da_dr = (area_radius(x[2] + hr, x[3]) - a) / hr;
-        const double da_ds = (area_radius(x[2], x[3] + hs) - a) / hs;
-        const double scale =
-            options.radius_prior_weight * noise2 / (prior_sd * prior_sd);
-        Params jp = Params::Zero();
-        jp[2] = da_dr, jp[3] = da_ds;
-        jtj += scale * jp * jp.transpose();
-        jte += scale * jp * (a - prior_area_radius);
+        AddRadiusPrior<kParams>(x, floor, prior_area_radius, prior_sd,
+                                options.radius_prior_weight, noise2, &jtj,
+                                &jte);
         normal = jtj;
       }
       Eigen::Matrix<double, kParams, kParams> damped = jtj;
