@@ -6,6 +6,12 @@ namespace coplanar::solver_internal {
 
 namespace {
 
+// Appends `extra` to the end of `to`.
+template <typename T>
+void Append(const std::vector<T>& extra, std::vector<T>* to) {
+  to->insert(to->end(), extra.begin(), extra.end());
+}
+
 // A middle joint h hidden between two anchored ones: where the circles of
 // its links' lengths about joints h-1 and h+1 meet, the one nearer the
 // angle target of link h-1 (or, without one, the one bent like the clip's
@@ -126,23 +132,13 @@ bool ChainSolver::GrowStarts(int first, int last, int grow_from,
       continue;
     }
     c.model = old.model;
-    c.model.origin.insert(c.model.origin.end(), extra.origin.begin(),
-                          extra.origin.end());
-    c.model.angles.insert(c.model.angles.end(), extra.angles.begin(),
-                          extra.angles.end());
+    Append(extra.origin, &c.model.origin);
+    Append(extra.angles, &c.model.angles);
     c.priors = old.priors;
-    c.priors.first_joint_target.insert(c.priors.first_joint_target.end(),
-                                       extra_priors.first_joint_target.begin(),
-                                       extra_priors.first_joint_target.end());
-    c.priors.first_joint_axis.insert(c.priors.first_joint_axis.end(),
-                                     extra_priors.first_joint_axis.begin(),
-                                     extra_priors.first_joint_axis.end());
-    c.priors.angle_target.insert(c.priors.angle_target.end(),
-                                 extra_priors.angle_target.begin(),
-                                 extra_priors.angle_target.end());
-    c.priors.angle_target_sd.insert(c.priors.angle_target_sd.end(),
-                                    extra_priors.angle_target_sd.begin(),
-                                    extra_priors.angle_target_sd.end());
+    Append(extra_priors.first_joint_target, &c.priors.first_joint_target);
+    Append(extra_priors.first_joint_axis, &c.priors.first_joint_axis);
+    Append(extra_priors.angle_target, &c.priors.angle_target);
+    Append(extra_priors.angle_target_sd, &c.priors.angle_target_sd);
     starts->push_back(std::move(c));
   }
   return true;
