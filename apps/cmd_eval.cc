@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "coplanar/core/camera.h"
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
 #include "coplanar/core/trajectories.h"
@@ -41,8 +42,17 @@ std::string UnitFromSummary(const std::string& estimate_path) {
   return "unknown";
 }
 
+// A file beside another (synth's camera.yml beside truth.csv, a run's
+// planes.csv beside trajectories.csv); "" when there is none.
+std::string Beside(const std::string& path, const char* name) {
+  const std::filesystem::path p =
+      std::filesystem::path(path).parent_path() / name;
+  return std::filesystem::exists(p) ? p.string() : "";
+}
+
 int RunEval(int argc, char** argv) {
-  std::string truth_path, estimate_path, json_path, legs;
+  std::string truth_path, estimate_path, json_path, legs, camera_path,
+      planes_path;
   bool measured_only = false, table_only = false, json_only = false;
   ArgParser parser(
       "eval",
@@ -50,12 +60,22 @@ int RunEval(int argc, char** argv) {
       "quality is "
       "measured\"): per leg, P-MPJPE after one similarity alignment over the "
       "clip (% of the true thigh length and mm), knee-flexion RMSE (no "
-      "alignment) and coverage (frames with every joint reconstructed, "
-      "measured vs model). Prints JSON, then a short table.");
+      "alignment; also on the frames whose true knee is hidden), coverage "
+      "(frames with every joint reconstructed, measured vs model, over the "
+      "frames where the leg's markers are in the camera's image) and each "
+      "window's plane error (the angle between the fitted plane and the best "
+      "plane through the true markers). Prints JSON, then a short table.");
   parser.AddOption("truth", "FILE", &truth_path,
                    "truth.csv (frame,time_s,leg,joint,x,y,z,visible; metres)");
   parser.AddOption("estimate", "FILE", &estimate_path,
                    "trajectories.csv written by coplanar run/solve");
+  parser.AddOption("camera", "FILE", &camera_path,
+                   "the clip's camera: coverage counts the frames whose "
+                   "markers project inside its image (default: camera.yml "
+                   "beside the truth, else every frame)");
+  parser.AddOption("planes", "FILE", &planes_path,
+                   "planes.csv for the plane error (default: the one beside "
+                   "the estimate, if any)");
   parser.AddOption("json", "FILE", &json_path,
                    "also write the JSON to this file");
   parser.AddOption("legs", "LIST", &legs,
@@ -75,10 +95,18 @@ int RunEval(int argc, char** argv) {
   EvalOptions options;
   options.legs = SplitCommas(legs);
   options.measured_only = measured_only;
-  const EvalResult result = Evaluate(truth, estimate, options);
+  if (camera_path.empty()) camera_path = Beside(truth_path, "camera.yml");
+  if (!camera_path.empty()) options.camera = Camera::Load(camera_path);
+  if (planes_path.empty()) planes_path = Beside(estimate_path, "planes.csv");
+  const std::vector<WindowPlane> planes =
+      planes_path.empty() ? std::vector<WindowPlane>{}
+                          : ReadWindowPlanesCsv(planes_path);
+  const EvalResult result = Evaluate(truth, estimate, options, planes);
   Json json = result.ToJson();
   json["truth"] = truth_path;
   json["estimate"] = estimate_path;
+  json["camera"] = camera_path;
+  json["planes_file"] = planes_path;
   if (!json_path.empty()) {
     AtomicFile file(json_path);
     WriteJsonFile(file.temp_path(), json);

@@ -1,13 +1,16 @@
 #include "coplanar/io/eval.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 
+#include "coplanar/core/csv.h"
 #include "coplanar/core/error.h"
 #include "coplanar/io/angles.h"
+#include "coplanar/solve/geometry.h"
 
 namespace coplanar {
 
@@ -20,6 +23,28 @@ void EvalOptions::Check() const {
     throw InputError("EvalOptions.truth_mm_per_unit: must be > 0, got " +
                      std::to_string(truth_mm_per_unit));
   }
+  if (camera) camera->Check("EvalOptions.camera");
+}
+
+std::vector<WindowPlane> ReadWindowPlanesCsv(const std::string& path) {
+  CsvReader csv(
+      path, {"leg", "window", "first_frame", "last_frame", "nx", "ny", "nz"});
+  std::vector<WindowPlane> planes;
+  while (csv.Next()) {
+    WindowPlane p;
+    p.leg = csv.Text("leg");
+    p.window = csv.Integer("window");
+    p.first_frame = csv.Integer("first_frame");
+    p.last_frame = csv.Integer("last_frame");
+    p.normal =
+        Eigen::Vector3d(csv.Number("nx"), csv.Number("ny"), csv.Number("nz"));
+    if (p.last_frame < p.first_frame) {
+      csv.Fail("last_frame " + std::to_string(p.last_frame) +
+               " is before first_frame " + std::to_string(p.first_frame));
+    }
+    planes.push_back(p);
+  }
+  return planes;
 }
 
 const LegMetrics* EvalResult::Find(const std::string& leg) const {
@@ -41,9 +66,33 @@ struct LegJoints {
   std::vector<const JointTrajectory*> truth, estimate;
 };
 
+// Per truth row: are all the leg's true joints inside the camera's image?
+// Without a camera every row counts.
+std::vector<char> RowsInImage(int truth_frames, const LegJoints& joints,
+                              const std::optional<Camera>& camera) {
+  std::vector<char> in_image(truth_frames, 1);
+  if (!camera) return in_image;
+  for (int ti = 0; ti < truth_frames; ++ti) {
+    for (const JointTrajectory* t : joints.truth) {
+      const Eigen::Vector3d& p = t->camera[ti];
+      if (!p.allFinite() || p.z() <= 0) {
+        in_image[ti] = 0;
+        break;
+      }
+      const Eigen::Vector2d px = camera->PixelFromCamera(p);
+      if (!(px.x() >= 0 && px.y() >= 0 && px.x() < camera->width &&
+            px.y() < camera->height)) {
+        in_image[ti] = 0;
+        break;
+      }
+    }
+  }
+  return in_image;
+}
+
 // Frames reconstructed (all joints finite), measured or from the model,
-// over the truth's frames.
-void CountCoverage(int truth_frames,
+// over the truth's frames whose markers are in the image.
+void CountCoverage(const std::vector<char>& in_image,
                    const std::vector<std::pair<int, int>>& pairs,
                    const LegJoints& joints, LegMetrics* out) {
   LegMetrics& m = *out;
@@ -51,7 +100,11 @@ void CountCoverage(int truth_frames,
   // A frame absent from the estimate is not reconstructed.
   std::map<int, int> estimate_row;
   for (const auto& [ti, ei] : pairs) estimate_row[ti] = ei;
+  const int truth_frames = static_cast<int>(in_image.size());
+  m.frames_in_image =
+      static_cast<int>(std::count(in_image.begin(), in_image.end(), char{1}));
   for (int ti = 0; ti < truth_frames; ++ti) {
+    if (!in_image[ti]) continue;
     auto it = estimate_row.find(ti);
     if (it == estimate_row.end()) continue;
     const int ei = it->second;
@@ -69,9 +122,9 @@ void CountCoverage(int truth_frames,
       ++m.frames_model;
     }
   }
-  m.coverage_pct = Percent(m.frames_reconstructed, m.frames_truth);
-  m.measured_pct = Percent(m.frames_measured, m.frames_truth);
-  m.model_pct = Percent(m.frames_model, m.frames_truth);
+  m.coverage_pct = Percent(m.frames_reconstructed, m.frames_in_image);
+  m.measured_pct = Percent(m.frames_measured, m.frames_in_image);
+  m.model_pct = Percent(m.frames_model, m.frames_in_image);
 }
 
 // P-MPJPE: the mean point error after the best similarity alignment
@@ -121,15 +174,17 @@ void AlignedPointError(const std::vector<std::pair<int, int>>& pairs,
   }
 }
 
-// Knee flexion error, no alignment (needs waist, knee, ankle).
+// Knee flexion error, no alignment (needs waist, knee, ankle); split by
+// whether the true knee is hidden, over the frames in the image (a knee
+// outside the image is not what the split is about).
 void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
-                    const LegJoints& joints, const EvalOptions& options,
-                    LegMetrics* out) {
+                    const LegJoints& joints, const std::vector<char>& in_image,
+                    const EvalOptions& options, LegMetrics* out) {
   LegMetrics& m = *out;
   const size_t nj = joints.truth.size();
   if (nj >= 3) {
-    double sq = 0, bias = 0, worst = 0;
-    int n = 0;
+    double sq = 0, bias = 0, worst = 0, sq_hidden = 0, sq_visible = 0;
+    int n = 0, n_hidden = 0, n_visible = 0;
     for (const auto& [ti, ei] : pairs) {
       if (options.measured_only) {
         bool measured = true;
@@ -151,20 +206,76 @@ void KneeAngleError(const std::vector<std::pair<int, int>>& pairs,
       bias += err;
       worst = std::max(worst, std::fabs(err));
       ++n;
+      if (!in_image[ti]) continue;
+      // truth.csv's visible = 0 reads as a model point (trajectories.h).
+      if (joints.truth[1]->source[ti] != PointSource::kMeasured) {
+        sq_hidden += err * err;
+        ++n_hidden;
+      } else {
+        sq_visible += err * err;
+        ++n_visible;
+      }
     }
     m.knee_frames = n;
+    m.knee_frames_hidden = n_hidden;
     if (n > 0) {
       m.knee_rmse_deg = std::sqrt(sq / n);
       m.knee_bias_deg = bias / n;
       m.knee_max_error_deg = worst;
     }
+    if (n_hidden > 0) m.knee_rmse_hidden_deg = std::sqrt(sq_hidden / n_hidden);
+    if (n_visible > 0)
+      m.knee_rmse_visible_deg = std::sqrt(sq_visible / n_visible);
   }
+}
+
+// Per window of the leg: the angle between its normal and the best plane
+// through the truth's markers over the window's frames; then the worst and
+// the median.
+void PlaneErrors(const Trajectories3D& truth, const LegJoints& joints,
+                 const std::vector<WindowPlane>& planes, LegMetrics* out) {
+  LegMetrics& m = *out;
+  for (const WindowPlane& p : planes) {
+    if (p.leg != m.leg) continue;
+    std::vector<Eigen::Vector3d> points;
+    for (int ti = 0; ti < truth.num_frames(); ++ti) {
+      if (truth.frame[ti] < p.first_frame || truth.frame[ti] > p.last_frame) {
+        continue;
+      }
+      for (const JointTrajectory* t : joints.truth) {
+        if (t->camera[ti].allFinite()) points.push_back(t->camera[ti]);
+      }
+    }
+    WindowPlaneError e;
+    e.window = p.window;
+    e.first_frame = p.first_frame;
+    e.last_frame = p.last_frame;
+    const FittedPlane best = FitPlane(points);
+    const double norm = p.normal.norm();
+    if (best.normal.allFinite() && norm > 0) {
+      const double c = std::abs(best.normal.dot(p.normal)) / norm;
+      e.error_deg = std::acos(std::min(1.0, c)) * 180.0 / M_PI;
+      e.truth_planarity = best.rms_distance;
+    }
+    m.planes.push_back(e);
+  }
+  std::vector<double> errors;
+  for (const WindowPlaneError& e : m.planes) {
+    if (std::isfinite(e.error_deg)) errors.push_back(e.error_deg);
+  }
+  if (errors.empty()) return;
+  std::sort(errors.begin(), errors.end());
+  m.plane_error_max_deg = errors.back();
+  const size_t h = errors.size() / 2;
+  m.plane_error_median_deg =
+      errors.size() % 2 ? errors[h] : 0.5 * (errors[h - 1] + errors[h]);
 }
 
 LegMetrics EvaluateLeg(const Trajectories3D& truth,
                        const Trajectories3D& estimate,
                        const std::vector<std::pair<int, int>>& pairs,
-                       const std::string& leg, const EvalOptions& options) {
+                       const std::string& leg, const EvalOptions& options,
+                       const std::vector<WindowPlane>& planes) {
   LegMetrics m;
   m.leg = leg;
   std::vector<const JointTrajectory*> t_joints, e_joints;
@@ -179,7 +290,9 @@ LegMetrics EvaluateLeg(const Trajectories3D& truth,
   m.frames_truth = truth.num_frames();
 
   const LegJoints joints{t_joints, e_joints};
-  CountCoverage(truth.num_frames(), pairs, joints, &m);
+  const std::vector<char> in_image =
+      RowsInImage(truth.num_frames(), joints, options.camera);
+  CountCoverage(in_image, pairs, joints, &m);
   // Thigh lengths: mean over frames where both ends are finite.
   auto mean_length = [&](const std::vector<const JointTrajectory*>& js, int n) {
     double sum = 0;
@@ -197,16 +310,19 @@ LegMetrics EvaluateLeg(const Trajectories3D& truth,
   m.estimated_thigh_length = mean_length(e_joints, estimate.num_frames());
 
   AlignedPointError(pairs, joints, options, &m);
-  KneeAngleError(pairs, joints, options, &m);
+  KneeAngleError(pairs, joints, in_image, options, &m);
+  PlaneErrors(truth, joints, planes, &m);
   return m;
 }
 
 }  // namespace
 
 EvalResult Evaluate(const Trajectories3D& truth, const Trajectories3D& estimate,
-                    const EvalOptions& options) {
+                    const EvalOptions& options,
+                    const std::vector<WindowPlane>& planes) {
   options.Check();
   EvalResult result;
+  result.coverage_in_image = options.camera.has_value();
   result.truth_unit = truth.unit;
   result.estimate_unit = estimate.unit;
   std::map<int, int> estimate_row_of_frame;
@@ -225,7 +341,8 @@ EvalResult Evaluate(const Trajectories3D& truth, const Trajectories3D& estimate,
   std::vector<std::string> legs = options.legs;
   if (legs.empty()) legs = truth.Legs();
   for (const std::string& leg : legs) {
-    result.legs.push_back(EvaluateLeg(truth, estimate, pairs, leg, options));
+    result.legs.push_back(
+        EvaluateLeg(truth, estimate, pairs, leg, options, planes));
   }
   return result;
 }
@@ -235,11 +352,14 @@ Json EvalResult::ToJson() const {
   j["truth_unit"] = truth_unit;
   j["estimate_unit"] = estimate_unit;
   j["frames_compared"] = frames_compared;
+  j["coverage_over"] =
+      coverage_in_image ? "frames in the image" : "every frame of the truth";
   Json& legs_json = j["legs"] = Json::Array();
   for (const LegMetrics& m : legs) {
     Json l = Json::Object();
     l["leg"] = m.leg;
     l["frames_truth"] = m.frames_truth;
+    l["frames_in_image"] = m.frames_in_image;
     l["frames_reconstructed"] = m.frames_reconstructed;
     l["frames_measured"] = m.frames_measured;
     l["frames_model"] = m.frames_model;
@@ -257,6 +377,21 @@ Json EvalResult::ToJson() const {
     l["knee_rmse_deg"] = m.knee_rmse_deg;
     l["knee_bias_deg"] = m.knee_bias_deg;
     l["knee_max_error_deg"] = m.knee_max_error_deg;
+    l["knee_frames_hidden"] = m.knee_frames_hidden;
+    l["knee_rmse_hidden_deg"] = m.knee_rmse_hidden_deg;
+    l["knee_rmse_visible_deg"] = m.knee_rmse_visible_deg;
+    l["plane_error_max_deg"] = m.plane_error_max_deg;
+    l["plane_error_median_deg"] = m.plane_error_median_deg;
+    Json& windows = l["planes"] = Json::Array();
+    for (const WindowPlaneError& e : m.planes) {
+      Json w = Json::Object();
+      w["window"] = e.window;
+      w["first_frame"] = e.first_frame;
+      w["last_frame"] = e.last_frame;
+      w["error_deg"] = e.error_deg;
+      w["truth_planarity"] = e.truth_planarity;
+      windows.Push(std::move(w));
+    }
     legs_json.Push(std::move(l));
   }
   return j;
@@ -265,20 +400,22 @@ Json EvalResult::ToJson() const {
 std::string EvalResult::Table() const {
   std::ostringstream s;
   char line[256];
-  std::snprintf(line, sizeof(line), "%-7s %9s %9s %7s %10s %9s %10s %11s\n",
-                "leg", "coverage", "measured", "model", "P-MPJPE", "P-MPJPE",
-                "knee RMSE", "thigh");
+  const char* header = "%-7s %9s %9s %7s %10s %9s %10s %11s %11s %10s\n";
+  std::snprintf(line, sizeof(line), header, "leg", "coverage", "measured",
+                "model", "P-MPJPE", "P-MPJPE", "knee RMSE", "thigh",
+                "hidden knee", "plane max");
   s << line;
-  std::snprintf(line, sizeof(line), "%-7s %9s %9s %7s %10s %9s %10s %11s\n", "",
-                "%", "%", "%", "% thigh", "mm", "deg",
-                ("est " + estimate_unit).c_str());
+  std::snprintf(line, sizeof(line), header, "", "%", "%", "%", "% thigh", "mm",
+                "deg", ("est " + estimate_unit).c_str(), "RMSE deg", "deg");
   s << line;
   for (const LegMetrics& m : legs) {
-    std::snprintf(line, sizeof(line),
-                  "%-7s %9.1f %9.1f %7.1f %10.2f %9.1f %10.2f %11.4g\n",
-                  m.leg.c_str(), m.coverage_pct, m.measured_pct, m.model_pct,
-                  m.pmpjpe_pct_thigh, m.pmpjpe_mm, m.knee_rmse_deg,
-                  m.estimated_thigh_length);
+    std::snprintf(
+        line, sizeof(line),
+        "%-7s %9.1f %9.1f %7.1f %10.2f %9.1f %10.2f %11.4g %11.2f %10.2f\n",
+        m.leg.c_str(), m.coverage_pct, m.measured_pct, m.model_pct,
+        m.pmpjpe_pct_thigh, m.pmpjpe_mm, m.knee_rmse_deg,
+        m.estimated_thigh_length, m.knee_rmse_hidden_deg,
+        m.plane_error_max_deg);
     s << line;
   }
   return s.str();

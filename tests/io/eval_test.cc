@@ -8,6 +8,7 @@
 
 #include "coplanar/core/error.h"
 #include "io/io_test_util.h"
+#include "test_util.h"
 
 namespace coplanar {
 namespace {
@@ -145,6 +146,140 @@ TEST(Evaluate, MissingLegOrNoCommonFrameIsInputError) {
   EXPECT_THROW(Evaluate(truth, shifted), InputError);
 }
 
+// Rotates the ankle of `leg` about the knee in the walk's sagittal plane.
+void BendShank(Trajectories3D* t, const std::string& leg, int frame,
+               double degrees) {
+  auto* knee = t->Find(leg, "knee");
+  auto* ankle = t->Find(leg, "ankle");
+  const Eigen::Matrix3d bend =
+      Eigen::AngleAxisd(-degrees * M_PI / 180, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  ankle->camera[frame] =
+      knee->camera[frame] + bend * (ankle->camera[frame] - knee->camera[frame]);
+}
+
+TEST(Evaluate, HiddenKneeFramesAreReportedApart) {
+  Trajectories3D truth = testing::MakeWalk(60);
+  // truth.csv's visible = 0 on the right knee over frames 10..19.
+  for (int i = 10; i < 20; ++i) {
+    truth.Find("right", "knee")->source[i] = PointSource::kModel;
+  }
+  Trajectories3D estimate = truth;
+  for (int i = 0; i < 60; ++i) {
+    BendShank(&estimate, "right", i, i >= 10 && i < 20 ? 4.0 : 1.0);
+  }
+  const LegMetrics* right = Evaluate(truth, estimate).Find("right");
+  ASSERT_TRUE(right);
+  EXPECT_EQ(right->knee_frames_hidden, 10);
+  EXPECT_NEAR(right->knee_rmse_hidden_deg, 4.0, 1e-6);
+  EXPECT_NEAR(right->knee_rmse_visible_deg, 1.0, 1e-6);
+  EXPECT_NEAR(right->knee_rmse_deg, std::sqrt((10 * 16.0 + 50 * 1.0) / 60),
+              1e-6);
+  const LegMetrics* left = Evaluate(truth, estimate).Find("left");
+  EXPECT_EQ(left->knee_frames_hidden, 0);
+  EXPECT_TRUE(std::isnan(left->knee_rmse_hidden_deg));
+
+  // With the camera, a knee outside the image (frames 10..14 moved out of
+  // a 1280 px image) is not counted as hidden.
+  for (Trajectories3D* t : {&truth, &estimate}) {
+    for (auto& j : t->joints) {
+      if (j.leg != "right") continue;
+      for (int i = 10; i < 15; ++i) j.camera[i].x() += 10.0;
+    }
+  }
+  EvalOptions in_image;
+  in_image.camera = Camera::FromFocal(1280, 720, 1000);
+  const LegMetrics* seen = Evaluate(truth, estimate, in_image).Find("right");
+  EXPECT_EQ(seen->knee_frames_hidden, 5);
+  EXPECT_NEAR(seen->knee_rmse_hidden_deg, 4.0, 1e-6);
+  EXPECT_NEAR(seen->knee_rmse_visible_deg, 1.0, 1e-6);
+}
+
+TEST(Evaluate, CoverageCountsOnlyFramesWhoseMarkersAreInTheImage) {
+  Trajectories3D truth = testing::MakeWalk(60);
+  // The right leg is far outside a 1280 px wide image on frames 0..9.
+  for (auto& j : truth.joints) {
+    if (j.leg != "right") continue;
+    for (int i = 0; i < 10; ++i) j.camera[i].x() += 10.0;
+  }
+  Trajectories3D estimate = truth;
+  for (auto& j : estimate.joints) {
+    if (j.leg != "right") continue;
+    for (int i = 0; i < 25; ++i) {
+      if (i >= 10 && i < 20) continue;  // frames 0..9 and 20..24 lost
+      j.camera[i] = Eigen::Vector3d::Constant(NAN);
+      j.source[i] = PointSource::kMissing;
+    }
+  }
+  const LegMetrics every = *Evaluate(truth, estimate).Find("right");
+  EXPECT_EQ(every.frames_in_image, 60);
+  EXPECT_NEAR(every.coverage_pct, 100.0 * 45 / 60, 1e-9);
+
+  EvalOptions in_image;
+  in_image.camera = Camera::FromFocal(1280, 720, 1000);
+  const EvalResult r = Evaluate(truth, estimate, in_image);
+  EXPECT_TRUE(r.coverage_in_image);
+  EXPECT_EQ(r.Find("right")->frames_in_image, 50);
+  EXPECT_NEAR(r.Find("right")->coverage_pct, 100.0 * 45 / 50, 1e-9);
+  EXPECT_EQ(r.Find("left")->frames_in_image, 60);
+  EXPECT_NEAR(r.Find("left")->coverage_pct, 100.0, 1e-9);
+}
+
+TEST(Evaluate, PlaneErrorIsTheTiltOfEachWindowsPlane) {
+  // MakeWalk moves each leg in a plane z = const.
+  const Trajectories3D truth = testing::MakeWalk(60);
+  const Eigen::Vector3d tilted =
+      Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+      Eigen::Vector3d::UnitZ();
+  std::vector<WindowPlane> planes = {
+      {"right", 0, 0, 29, 2.0 * tilted},  // a normal need not be unit
+      {"right", 1, 30, 59, -Eigen::Vector3d::UnitZ()},  // sign is free
+      {"left", 2, 0, 59, Eigen::Vector3d::UnitX()},
+  };
+  const EvalResult r = Evaluate(truth, truth, {}, planes);
+  const LegMetrics* right = r.Find("right");
+  ASSERT_EQ(right->planes.size(), 2u);
+  EXPECT_NEAR(right->planes[0].error_deg, 3.0, 1e-6);
+  EXPECT_NEAR(right->planes[1].error_deg, 0.0, 1e-6);
+  EXPECT_NEAR(right->planes[0].truth_planarity, 0.0, 1e-9);
+  EXPECT_NEAR(right->plane_error_max_deg, 3.0, 1e-6);
+  EXPECT_NEAR(right->plane_error_median_deg, 1.5, 1e-6);
+  EXPECT_NEAR(r.Find("left")->plane_error_max_deg, 90.0, 1e-6);
+  // Without planes there is no plane error.
+  EXPECT_TRUE(
+      std::isnan(Evaluate(truth, truth).Find("right")->plane_error_max_deg));
+}
+
+TEST(ReadWindowPlanesCsv, ReadsPlanesCsvAndNamesABadRow) {
+  testing::TempDir dir("planes");
+  testing::WriteText(dir / "planes.csv",
+                     "leg,window,first_frame,last_frame,nx,ny,nz,d,rms_px,"
+                     "normal_sd_deg\n"
+                     "right,0,0,59,0.1,0.2,0.97,3,0.5,1\n"
+                     "left,1,5,40,0,0,1,3.2,0.4,NaN\n");
+  const std::vector<WindowPlane> planes =
+      ReadWindowPlanesCsv(dir / "planes.csv");
+  ASSERT_EQ(planes.size(), 2u);
+  EXPECT_EQ(planes[1].leg, "left");
+  EXPECT_EQ(planes[1].window, 1);
+  EXPECT_EQ(planes[1].first_frame, 5);
+  EXPECT_EQ(planes[1].last_frame, 40);
+  EXPECT_DOUBLE_EQ(planes[0].normal.y(), 0.2);
+  testing::WriteText(dir / "bad.csv",
+                     "leg,window,first_frame,last_frame,nx,ny,nz\n"
+                     "right,0,50,10,0,0,1\n");
+  try {
+    ReadWindowPlanesCsv(dir / "bad.csv");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("before first_frame"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(EvalResult, JsonAndTableNameEveryLeg) {
   const Trajectories3D truth = testing::MakeWalk(20);
   EvalResult r = Evaluate(truth, truth);
@@ -156,6 +291,10 @@ TEST(EvalResult, JsonAndTableNameEveryLeg) {
   EXPECT_NE(table.find("right"), std::string::npos);
   EXPECT_NE(table.find("left"), std::string::npos);
   EXPECT_NE(table.find("knee RMSE"), std::string::npos);
+  EXPECT_NE(table.find("hidden knee"), std::string::npos);
+  EXPECT_NE(table.find("plane max"), std::string::npos);
+  EXPECT_EQ(j.Get("coverage_over")->string(), "every frame of the truth");
+  EXPECT_EQ(j.Get("legs")->at(0).Get("frames_in_image")->number(), 20);
 }
 
 }  // namespace

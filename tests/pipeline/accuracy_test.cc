@@ -30,7 +30,9 @@ EvalResult RunAndEvaluate(const std::string& name, const SynthOptions& synth,
   RunResult result = Run(options);
   Trajectories3D truth = ReadTrajectoriesCsv(clip.truth());
   truth.unit = "m";
-  EvalResult metrics = Evaluate(truth, result.solve.trajectories);
+  EvalOptions in_image;  // coverage of the frames showing the leg
+  in_image.camera = result.camera;
+  EvalResult metrics = Evaluate(truth, result.solve.trajectories, in_image);
   testing::PrintMetrics(name, metrics);
   if (run) *run = std::move(result);
   return metrics;

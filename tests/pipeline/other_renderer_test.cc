@@ -22,7 +22,9 @@ constexpr double kPlanarPmpjpePct = 1.5;
 constexpr double kPlanarKneeRmseDeg = 1.0;
 constexpr double kRealPmpjpePct = 5.0;
 constexpr double kRealKneeRmseDeg = 2.5;
-constexpr double kMinCoveragePct = 85.0;  // mocap30 starts off screen
+// Coverage of the frames where the leg's markers are in the image (the
+// issue "one model"'s 95 %).
+constexpr double kMinCoveragePct = 95.0;
 // Tracking a visible marker inside the image (issue 11): found in 99 % of
 // its frames.
 constexpr double kMinRecall = 0.99;
@@ -74,7 +76,9 @@ Outcome RunOn(const std::string& name, bool fit_partial) {
   Trajectories3D truth = ReadTrajectoriesCsv(clip.truth());
   truth.unit = "m";
   Outcome o;
-  o.metrics = Evaluate(truth, run.solve.trajectories);
+  EvalOptions in_image;
+  in_image.camera = run.camera;
+  o.metrics = Evaluate(truth, run.solve.trajectories, in_image);
   const std::string label =
       "blender " + name + (fit_partial ? " --fit-partial" : "");
   testing::PrintMetrics(label, o.metrics);

@@ -19,6 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The plane error the issue "one model" asks of every window on its new
+// scenarios; this planar clip's windows are well inside it.
+constexpr double kMaxPlaneErrorDeg = 5.0;
+
 // A small clip for the plumbing tests (quick to make and to run).
 const testing::Clip& SmallClip() {
   SynthOptions o = testing::DefaultScenario(20, 45);
@@ -164,7 +168,14 @@ TEST(RunCommand, WritesEveryOutputOfTheContract) {
   EXPECT_NE(e.output.find("P-MPJPE"), std::string::npos);
   const Json ej = Json::Parse(testing::ReadText(out / "eval.json"));
   EXPECT_EQ(ej.Get("estimate_unit")->string(), "m");
-  EXPECT_EQ(ej.Get("legs")->size(), 2u);
+  ASSERT_EQ(ej.Get("legs")->size(), 2u);
+  // It finds the clip's camera.yml and the run's planes.csv by itself.
+  EXPECT_EQ(ej.Get("coverage_over")->string(), "frames in the image");
+  for (size_t l = 0; l < 2; ++l) {
+    const Json& leg = ej.Get("legs")->at(l);
+    EXPECT_GE(leg.Get("planes")->size(), 1u);
+    EXPECT_LT(leg.Get("plane_error_max_deg")->number(), kMaxPlaneErrorDeg);
+  }
 }
 
 TEST(RunCommand, ModelFilledFramesAreNeverReportedAsMeasured) {

@@ -3,11 +3,19 @@
 // measured"): per leg, one similarity transform over the whole clip
 // (Umeyama, with scale) aligns the estimate to the truth; P-MPJPE is the
 // mean joint distance after alignment, as % of the true thigh length and in
-// mm. Knee-angle RMSE needs no alignment. Coverage counts frames whose
-// joints are all reconstructed, split into measured and model-filled.
+// mm. Knee-angle RMSE needs no alignment, and is also given apart for the
+// frames whose true knee is hidden. Coverage counts frames whose joints are
+// all reconstructed, split into measured and model-filled, over the frames
+// where the leg's markers are in the image. Plane error: per window, the
+// angle between the fitted plane and the best plane through the truth's
+// markers over the same frames (the alignment hides a wrong tilt; this
+// does not).
+#include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "coplanar/core/camera.h"
 #include "coplanar/core/trajectories.h"
 #include "coplanar/io/json.h"
 
@@ -23,7 +31,33 @@ struct EvalOptions {
   double truth_mm_per_unit = 1000.0;
   // Compare only frames whose estimate is measured (not model-filled).
   bool measured_only = false;
+  // The camera that filmed the clip: coverage then counts only the frames
+  // where every joint of the leg projects inside its image. Unset: every
+  // frame of the truth.
+  std::optional<Camera> camera;
   void Check() const;  // throws InputError naming the bad field
+};
+
+// One window's plane as planes.csv states it (camera frame).
+struct WindowPlane {
+  std::string leg;
+  int window = -1;
+  int first_frame = 0, last_frame = 0;  // frame numbers, inclusive
+  Eigen::Vector3d normal = Eigen::Vector3d::Constant(NAN);
+};
+// Reads planes.csv (docs/reference.md "Files"); throws InputError naming the
+// file and line.
+std::vector<WindowPlane> ReadWindowPlanesCsv(const std::string& path);
+
+struct WindowPlaneError {
+  int window = -1;
+  int first_frame = 0, last_frame = 0;
+  // Angle between the window's normal and the truth's best plane (total
+  // least squares through the leg's true markers over the window's frames).
+  double error_deg = NAN;
+  // RMS distance of those markers from their best plane, truth units: how
+  // planar the true motion was.
+  double truth_planarity = NAN;
 };
 
 struct LegMetrics {
@@ -46,12 +80,26 @@ struct LegMetrics {
   double knee_rmse_deg = NAN;
   double knee_max_error_deg = NAN;
   double knee_bias_deg = NAN;  // mean(estimate - truth)
+  // Frames whose true knee is hidden (truth.csv visible = 0), and the knee
+  // RMSE on them and on the others, over the frames in the image (with
+  // EvalOptions::camera): a hidden knee is solved from the priors.
+  int knee_frames_hidden = 0;
+  double knee_rmse_hidden_deg = NAN;
+  double knee_rmse_visible_deg = NAN;
+  // Coverage's denominator: frames of the truth whose markers are all in the
+  // image (every truth frame without EvalOptions::camera).
+  int frames_in_image = 0;
+  // Per window of this leg, when planes were given.
+  std::vector<WindowPlaneError> planes;
+  double plane_error_max_deg = NAN;
+  double plane_error_median_deg = NAN;
 };
 
 struct EvalResult {
   std::string truth_unit = "m";
   std::string estimate_unit;
-  int frames_compared = 0;  // frames present in both files
+  int frames_compared = 0;         // frames present in both files
+  bool coverage_in_image = false;  // frames_in_image came from a camera
   std::vector<LegMetrics> legs;
   const LegMetrics* Find(const std::string& leg) const;
   Json ToJson() const;
@@ -60,8 +108,10 @@ struct EvalResult {
 };
 
 // Frames are matched by frame number. Throws InputError when the files share
-// no frame or a requested leg/joint is missing from either.
+// no frame or a requested leg/joint is missing from either. `planes` (from
+// planes.csv, optional) gives each leg's plane error.
 EvalResult Evaluate(const Trajectories3D& truth, const Trajectories3D& estimate,
-                    const EvalOptions& options = {});
+                    const EvalOptions& options = {},
+                    const std::vector<WindowPlane>& planes = {});
 
 }  // namespace coplanar
