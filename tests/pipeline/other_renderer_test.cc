@@ -2,7 +2,8 @@
 // Blender's Workbench engine (3D shaded spheres on 3D limbs, studio light,
 // z-buffer occlusion, 8x anti-aliasing), by scripts/render-blender from a
 // synth folder's truth. The clips and their truth are in
-// tests/data/blender/ (see PROVENANCE.md there); nothing is rendered here.
+// tests/data/blender/ (see PROVENANCE.md there); only the camera probe
+// below renders (one frame).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -165,6 +166,56 @@ TEST(OtherRenderer, DISABLED_DefaultRunMeetsTheTargetsOnEveryBlenderClip) {
   ExpectLeg(run, "left", kPlanarPmpjpePct, kPlanarKneeRmseDeg);
   const Outcome mocap = RunOn("mocap30", false);
   ExpectLeg(mocap, "left", kRealPmpjpePct, kRealKneeRmseDeg);
+}
+
+// scripts/blender_camera_probe.py: a grid of marker spheres at known 3D
+// points, rendered with blender_render.py's own scene and camera, fitted
+// against the OpenCV pinhole of camera.yml.
+struct CameraProbe {
+  Eigen::Vector2d offset_px = Eigen::Vector2d::Constant(NAN);
+  double magnification = NAN;
+};
+
+CameraProbe RunCameraProbe(const std::string& light) {
+  testing::TempDir dir("blender-probe");
+  const auto run = testing::RunShell(
+      "blender -b --factory-startup --python-exit-code 3 --python '" +
+      std::string(COPLANAR_TEST_DATA_DIR) +
+      "/../../scripts/blender_camera_probe.py' -- '" + ClipDir("walk") +
+      "/camera.yml' " + light + " '" + dir / "probe.png" + "'");
+  CameraProbe probe;
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const size_t at = run.output.find("\nprobe ");
+  if (at == std::string::npos) {
+    ADD_FAILURE() << run.output;
+    return probe;
+  }
+  std::istringstream s(run.output.substr(at + 7));
+  s >> probe.offset_px.x() >> probe.offset_px.y() >> probe.magnification;
+  std::printf(
+      "[blender probe] %s light: offset (%.3f, %.3f) px, "
+      "magnification %.6f\n",
+      light.c_str(), probe.offset_px.x(), probe.offset_px.y(),
+      probe.magnification);
+  return probe;
+}
+
+// Unshaded spheres land on their projections: the renders' camera is
+// camera.yml's (measured: offset 0.13 px, magnification 1 + 6e-5). So the
+// similarity ShadedSphere.* fits on the clips (0.6 px, 1 + 0.0013) is the
+// studio light's, not the camera's: a view-space light shades a sphere
+// seen off-axis from a direction that turns with the view, so the lit
+// side's pull grows with the distance from the principal point (measured
+// with STUDIO: (-0.62, -0.62) px, 1 + 0.0012).
+constexpr double kProbeOffsetPx = 0.2;        // bound on the flat offset
+constexpr double kProbeMagnification = 2e-4;  // bound on |flat - 1|
+TEST(OtherRenderer, BlendersCameraIsTheOpenCvPinholeAndShadingMovesCentroids) {
+  const CameraProbe flat = RunCameraProbe("FLAT");
+  EXPECT_LE(flat.offset_px.norm(), kProbeOffsetPx);
+  EXPECT_LE(std::fabs(flat.magnification - 1), kProbeMagnification);
+  const CameraProbe studio = RunCameraProbe("STUDIO");
+  EXPECT_GT(studio.offset_px.norm(), 3 * kProbeOffsetPx);
+  EXPECT_GT(studio.magnification - 1, 3 * kProbeMagnification);
 }
 
 }  // namespace

@@ -1,13 +1,16 @@
 // The detector alone on markers rendered by other means than `coplanar
 // synth` (issue 11): Blender's shaded 3D spheres (tests/data/blender, see
 // PROVENANCE.md there), each visible marker searched in a window around
-// its true projection. The renders' camera differs from camera.yml by a
-// similarity common to every marker of the three clips (about 0.6 px
+// its true projection. Their centres differ from camera.yml's projections
+// by a similarity common to every marker of the three clips (about 0.6 px
 // towards the top left at the principal point and 0.13 % magnification,
 // whichever centre is measured: the weighted centroid and a circle fitted
-// to the outline at the chroma's local half level, which shading moves
-// differently, share it within 0.05 px). It is fitted per clip and
-// removed; what is left is the detector's error on shaded spheres.
+// to the outline at the chroma's local half level share it within
+// 0.05 px). It is the studio light's (view-space light: the lit side's
+// pull grows off-axis), not the camera's: unshaded, the same spheres sit
+// on their projections (OtherRenderer.BlendersCameraIsTheOpenCvPinhole...).
+// It is fitted per clip and removed; what is left is the detector's error
+// on shaded spheres.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -33,7 +36,7 @@ namespace {
 // Whole markers on other renders: the coverage tests' target
 // (coverage_test.cc kMaxWholeRmsePx, the issue's 0-10 % covered bin).
 constexpr double kWholeRmsePx = 0.3;
-// The render's camera is one for the three clips: their fitted
+// The studio light's pull is one for the three clips: their fitted
 // similarities agree within these (magnification, fraction; offset at
 // the principal point, pixels). Measured spread 0.0004 and 0.1 px.
 constexpr double kSameScale = 0.001;
@@ -162,7 +165,7 @@ ClipScore Score(const std::string& name) {
   s.rmse = std::sqrt(sum2 / pairs.size());
   std::printf(
       "[shaded] %s: %d visible, %d whole; rmse %.3f px against camera.yml, "
-      "%.3f px (max %.2f) once the render's camera is fitted: offset "
+      "%.3f px (max %.2f) once the light's similarity is fitted: offset "
       "(%.2f, %.2f) px, magnification %.5f, rotation %.5f\n",
       name.c_str(), s.visible, s.whole, s.raw_rmse, s.rmse, s.worst,
       s.camera.offset.x(), s.camera.offset.y(), 1 + s.camera.scale,
