@@ -55,10 +55,23 @@ void AddRunFlags(ArgParser* parser, RunOptions* o) {
                  "pass 2: overlay.mp4 and animation.mp4 (off: skip pass 2)");
   f.Alias("no-overlay", "write_overlay", true);
   COPLANAR_FIELD(f, o, write_animation,
-                 "animation.mp4 (the 3D legs from a new viewpoint)");
+                 "the animation (the 3D legs from a new viewpoint): "
+                 "animation.mp4, or in overlay.mp4 (--layout)");
   f.Alias("no-animation", "write_animation", true);
   COPLANAR_FIELD(f, o, write_report, "report.html (see `coplanar report DIR`)");
   f.Alias("no-report", "write_report", true);
+  parser->AddText(
+      "layout", "separate|side-by-side|overlay",
+      "pass 2's videos: separate (overlay.mp4 at the input's size and "
+      "animation.mp4 at --view-width x --view-height: two encodes) | "
+      "side-by-side (overlay.mp4 alone, the animation beside the overlay, as "
+      "tall as the input and half as wide: one encode) | overlay "
+      "(overlay.mp4 alone, the animation inset in its top-right corner: one "
+      "encode at the input's size)",
+      [o] { return std::string(ToString(o->layout)); },
+      [o](const std::string& name) {
+        o->layout = VideoLayoutFromString(name);
+      });
 }
 
 // The exports' flags (ExportOptions: not yet one per field) and the
@@ -112,7 +125,8 @@ int RunRun(int argc, char** argv) {
       "tracks2d.csv, trajectories.csv, planes.csv, angles.csv, "
       "trajectories.trc, angles.mot, legs.bvh, events.csv, cycles.csv, "
       "summary.json, markers.yml, camera.yml, and draw overlay.mp4 and "
-      "animation.mp4 (pass 2). All files appear in --out together, or none. "
+      "animation.mp4 (pass 2; --layout puts the animation into overlay.mp4). "
+      "All files appear in --out together, or none. "
       "Accepts every flag of coplanar track and coplanar solve (but "
       "--links, from --markers, and --fps, from the video).");
   parser.AddPositional("VIDEO", &o.video_path, "input video");

@@ -4,19 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <functional>
-#include <map>
-#include <memory>
 #include <sstream>
 
 #include "coplanar/core/error.h"
 #include "coplanar/core/output_dir.h"
 #include "coplanar/core/progress.h"
 #include "coplanar/io/trc.h"
-#include "coplanar/pipeline/encode_queue.h"
 #include "coplanar/report/report.h"
 #include "coplanar/version.h"
 #include "coplanar/video/video_reader.h"
+#include "render_pass.h"
 
 namespace coplanar {
 namespace fs = std::filesystem;
@@ -234,8 +231,7 @@ Camera ResolveCamera(const RunOptions& options, int width, int height,
 
 namespace {
 
-// Stages a result file under its final name (listed in summary.json).
-using StageFn = std::function<std::string(const std::string&)>;
+using internal::StageFn;
 
 // --- Run()'s steps, in order. ---
 
@@ -465,99 +461,6 @@ ExportResult Analyse(const RunOptions& options, double height_m,
   return exported;
 }
 
-// Pass 2's queues (peak memory, issue 14): YUV frames decoded ahead of the
-// drawing, and BGR frames waiting for the overlay's encoder (6 MB each at
-// 1080p). Pass 2 is limited by the encoders, so short queues cost no
-// speed (measured: 720p, 2 cores).
-constexpr int kRenderPrefetchFrames = 2;
-constexpr int kOverlayQueueFrames = 2;
-
-// Pass 2: decode again, draw the overlay (and the animation), encode each
-// on its own thread.
-void RenderPass(const RunOptions& options, const ExportResult& exported,
-                const StageFn& stage, RunResult* result) {
-  using Clock = std::chrono::steady_clock;
-  RunSummary& summary = result->summary;
-  const Tracks2D& tracks = result->tracks;
-  const Trajectories3D& trajectories = result->solve.trajectories;
-  if (!IsQuiet()) Info("pass 2: overlay.mp4");
-  auto t_render = Clock::now();
-  VideoReaderOptions reader_options;
-  reader_options.allow_truncated = options.track.allow_truncated;
-  // Drawing and encoding are slower than decoding: a short queue keeps up
-  // (each frame waiting is 3 MB of YUV at 1080p).
-  reader_options.prefetch_frames = kRenderPrefetchFrames;
-  VideoReader reader(options.video_path, reader_options);
-  const double fps = reader.fps() > 0 ? reader.fps()
-                     : tracks.fps > 0 ? tracks.fps
-                                      : 30.0;
-  OverlayRenderer renderer(tracks, &trajectories, &result->angles,
-                           result->camera, result->markers, options.overlay);
-  // yuv420p needs an even size: an odd video gets its last row/column
-  // cropped in the overlay.
-  const int w = reader.width() & ~1, h = reader.height() & ~1;
-  // Each video encodes on its own thread while this one decodes and draws
-  // the next frame (both cores busy; the same frames in the same order).
-  EncodeQueue writer(std::make_unique<VideoWriter>(stage("overlay.mp4"), w, h,
-                                                   fps, options.video),
-                     kOverlayQueueFrames);
-  std::unique_ptr<AnimationRenderer> animation;
-  std::unique_ptr<EncodeQueue> animation_writer;
-  std::map<int, int> traj_row;
-  if (options.write_animation) {
-    // The floor of the world frame, when one was found.
-    const WorldFloor floor =
-        exported.frame.valid
-            ? WorldFloor::FromWorldFrame(exported.frame.world_from_camera,
-                                         exported.frame.translation)
-            : WorldFloor();
-    animation = std::make_unique<AnimationRenderer>(
-        trajectories, result->markers, options.animation, floor);
-    // One encoder thread for the animation when the count is automatic:
-    // x264's frame threads each hold frames (3 threads: 20 MB more at
-    // 960x540), and the overlay's encoder and the decoder keep the cores
-    // busy anyway.
-    VideoWriterOptions animation_video = options.video;
-    if (animation_video.threads == 0) animation_video.threads = 1;
-    animation_writer =
-        std::make_unique<EncodeQueue>(std::make_unique<VideoWriter>(
-            stage("animation.mp4"), options.animation.width,
-            options.animation.height, fps, animation_video));
-    for (int i = 0; i < trajectories.num_frames(); ++i) {
-      traj_row[trajectories.frame[i]] = i;
-    }
-  }
-  Progress progress("render", tracks.num_frames());
-  VideoFrame frame;
-  long n = 0;
-  while (reader.Read(&frame)) {
-    renderer.Draw(frame.index, &frame.bgr);
-    if (frame.bgr.cols != w || frame.bgr.rows != h) {
-      writer.Push(frame.bgr(cv::Rect(0, 0, w, h)).clone());
-    } else {
-      writer.Push(frame.bgr);
-      frame.bgr = cv::Mat();  // the queue owns that buffer now
-    }
-    if (animation) {
-      auto it = traj_row.find(frame.index);
-      animation_writer->Push(
-          animation->Render(it == traj_row.end() ? -1 : it->second));
-    }
-    progress.Update(++n);
-  }
-  writer.Close();
-  if (animation_writer) animation_writer->Close();
-  progress.Finish();
-  if (n != tracks.num_frames()) {
-    const std::string warn = "pass 2 decoded " + std::to_string(n) +
-                             " frames, pass 1 " +
-                             std::to_string(tracks.num_frames());
-    Warn(warn);
-    summary.warnings.push_back(warn);
-  }
-  summary.timings.push_back({"render", Seconds(t_render), n});
-}
-
 // summary.json (the tracking and windows reports added) and report.html
 // from the staged files, as `coplanar report DIR` reads a finished folder.
 void WriteSummaryAndReport(const RunOptions& options, const TrackReport& report,
@@ -634,7 +537,9 @@ RunResult Run(const RunOptions& options) {
   result.camera.Save(stage("camera.yml"));
   summary.timings.push_back({"write", Seconds(t_write), 0});
 
-  if (options.write_overlay) RenderPass(options, exported, stage, &result);
+  if (options.write_overlay) {
+    internal::RenderPass(options, exported, stage, &result);
+  }
   WriteSummaryAndReport(options, report, stage, &result);
   ThrowIfInterrupted();
   out.Commit();

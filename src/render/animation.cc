@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
 
 #include "coplanar/core/error.h"
 #include "coplanar/io/angles.h"
@@ -303,14 +305,28 @@ Eigen::Vector2d AnimationRenderer::Project(const Eigen::Vector3d& p,
 
 cv::Mat AnimationRenderer::Render(int row) const {
   cv::Mat img = blank_.clone();
-  if (empty_ || row < 0 || row >= trajectories_.num_frames()) return img;
-  const int thick = std::max(2, options_.height / 150);
-  DrawFloorGrid(&img, row);
-  const std::vector<DrawnLeg> legs = LegsFarToNear(row);
-  if (!planes_.empty()) DrawPlanes(&img, row, legs);
-  DrawFigure(&img, row, legs, thick);
-  DrawLabels(&img, row, legs, thick);
+  DrawOn(row, &img);
   return img;
+}
+
+void AnimationRenderer::RenderInto(int row, cv::Mat* out) const {
+  if (!out || out->type() != CV_8UC3 || out->size() != blank_.size()) {
+    throw std::invalid_argument("AnimationRenderer::RenderInto: not a " +
+                                std::to_string(blank_.cols) + "x" +
+                                std::to_string(blank_.rows) + " BGR image");
+  }
+  blank_.copyTo(*out);
+  DrawOn(row, out);
+}
+
+void AnimationRenderer::DrawOn(int row, cv::Mat* img) const {
+  if (empty_ || row < 0 || row >= trajectories_.num_frames()) return;
+  const int thick = std::max(2, options_.height / 150);
+  DrawFloorGrid(img, row);
+  const std::vector<DrawnLeg> legs = LegsFarToNear(row);
+  if (!planes_.empty()) DrawPlanes(img, row, legs);
+  DrawFigure(img, row, legs, thick);
+  DrawLabels(img, row, legs, thick);
 }
 
 // The floor grid at the scale bar's spacing, fixed in the world: it

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "coplanar/core/error.h"
 #include "coplanar/video/video_reader.h"
@@ -76,11 +77,32 @@ TEST(AnimationRenderer, NoPointsGiveABlankFrame) {
   EXPECT_EQ(cv::norm(img, blank, cv::NORM_L1), 0.0);
 }
 
-TEST(AnimationRenderer, DefaultIs540pAndTheLegsFillTheFrame) {
+TEST(AnimationRenderer, RenderIntoAPanelDrawsTheSamePicture) {
+  const Trajectories3D t = testing::MakeWalk(30);
+  AnimationRenderer renderer(t, MarkerSet::Default());
+  const AnimationOptions o;
+  // A panel of a larger frame (`run --layout side-by-side|overlay`): the
+  // picture inside, the rest of the frame untouched.
+  cv::Mat frame(o.height + 20, o.width + 40, CV_8UC3, cv::Scalar(1, 2, 3));
+  const cv::Rect panel(30, 10, o.width, o.height);
+  cv::Mat roi = frame(panel);
+  renderer.RenderInto(15, &roi);
+  EXPECT_EQ(cv::norm(frame(panel), renderer.Render(15), cv::NORM_INF), 0.0);
+  cv::Mat outside = frame.clone();
+  outside(panel).setTo(cv::Scalar(1, 2, 3));
+  EXPECT_EQ(
+      cv::norm(outside, cv::Mat(frame.size(), CV_8UC3, cv::Scalar(1, 2, 3)),
+               cv::NORM_INF),
+      0.0);
+  cv::Mat small(o.height / 2, o.width / 2, CV_8UC3);
+  EXPECT_THROW(renderer.RenderInto(15, &small), std::invalid_argument);
+}
+
+TEST(AnimationRenderer, DefaultIs360pAndTheLegsFillTheFrame) {
   const Trajectories3D t = testing::MakeWalk(60);
   AnimationOptions options;
-  EXPECT_EQ(options.width, 960);
-  EXPECT_EQ(options.height, 540);
+  EXPECT_EQ(options.width, 640);
+  EXPECT_EQ(options.height, 360);
   AnimationRenderer renderer(t, MarkerSet::Default(), options);
   // Over the clip the joints span most of the picture's height.
   double lo = 1e9, hi = -1e9;

@@ -8,8 +8,10 @@
 // Outputs, all in RunOptions::out_dir (docs/reference.md "Files"):
 // tracks2d.csv, trajectories.csv, planes.csv, angles.csv, trajectories.trc,
 // angles.mot, events.csv, cycles.csv, legs.bvh, summary.json, overlay.mp4,
-// animation.mp4, report.html, markers.yml and camera.yml. They are staged and
-// appear under their final names together only when every stage succeeded.
+// animation.mp4 (RunOptions::layout separate; the other layouts draw the
+// animation into overlay.mp4), report.html, markers.yml and camera.yml. They
+// are staged and appear under their final names together only when every stage
+// succeeded.
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 #include "coplanar/io/angles.h"
 #include "coplanar/io/summary.h"
 #include "coplanar/io/trc.h"
+#include "coplanar/pipeline/layout.h"
 #include "coplanar/pipeline/track_video.h"
 #include "coplanar/render/animation.h"
 #include "coplanar/render/overlay.h"
@@ -87,8 +90,11 @@ struct RunOptions {
   double subject_height_m = 0.0;  // metres
   bool progress = true;           // progress lines on stderr (not --quiet)
   bool write_overlay = true;      // pass 2: overlay.mp4
-  bool write_animation = true;    // pass 2: animation.mp4 (new viewpoint)
-  bool write_report = true;       // report.html (from the files written)
+  bool write_animation = true;    // pass 2: the animation (new viewpoint)
+  // Where pass 2 puts the animation (layout.h): animation.mp4 beside
+  // overlay.mp4 (separate), or inside overlay.mp4 (side-by-side, overlay).
+  VideoLayout layout = VideoLayout::kSeparate;
+  bool write_report = true;  // report.html (from the files written)
 
   // Stage options. Run() sets what the inputs decide: track.markers (the
   // marker set), solve.links (from it), solve.known_thigh_length_m (from

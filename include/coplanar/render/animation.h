@@ -25,11 +25,13 @@
 namespace coplanar {
 
 struct AnimationOptions {
-  // 960x540: the stick figure reads as well as at 720p, and its encode
-  // costs 0.75 of a 720p one (x264 veryfast: 2.4 s against 3.2 s of CPU
-  // for 300 frames), a second video's cost `run` pays by default.
-  int width = 960;              // pixels (even)
-  int height = 540;             // pixels (even)
+  // 640x360: the stick figure, its knee numbers and its scale bar still
+  // read, and `coplanar animate` of a 600-frame 720p walk takes 1.2 s of
+  // CPU against 2.4 s at 960x540 (render + x264 veryfast, one thread; a 720p
+  // transcode of the clip: 5.5 s), the second video's cost `run --layout
+  // separate` (the default) pays.
+  int width = 640;              // pixels (even)
+  int height = 360;             // pixels (even)
   double azimuth_deg = 60.0;    // about the vertical, from the real view
   double elevation_deg = 20.0;  // > 0 looks down, degrees
   int trail_frames = 30;        // ankle trail length, frames (0 = none)
@@ -77,6 +79,9 @@ class AnimationRenderer {
                     const WorldFloor& floor = {});
   // BGR CV_8UC3 of the options' size; row = trajectory row.
   cv::Mat Render(int row) const;
+  // The same picture drawn into `out`, a CV_8UC3 Mat of the options' size
+  // (e.g. a panel of a larger frame: `--layout side-by-side|overlay`).
+  void RenderInto(int row, cv::Mat* out) const;
   // Pixel of a camera-frame point in the animation view of `row`.
   Eigen::Vector2d Project(const Eigen::Vector3d& camera, int row) const;
   int num_frames() const { return trajectories_.num_frames(); }
@@ -93,6 +98,7 @@ class AnimationRenderer {
     double depth;                               // along the view, for order
   };
   void FitPlanePatches();  // planes_, from the trajectories' windows
+  void DrawOn(int row, cv::Mat* img) const;  // on the blank picture
   void DrawFloorGrid(cv::Mat* img, int row) const;
   std::vector<DrawnLeg> LegsFarToNear(int row) const;
   void DrawPlanes(cv::Mat* img, int row,
