@@ -19,9 +19,12 @@ double MarkerTracker::Impl::CoverScore(double blob_area, double blob_circ,
   constexpr double kCircSpread = 0.06;  // 1 - circularity / running
   constexpr double kEdgeMedian = 0.14;  // Detection::edge_deficit_px
   constexpr double kEdgeSpread = 0.14;
-  return std::max(0.0, 1 - blob_area / area) / kAreaSpread +
-         std::max(0.0, 1 - blob_circ / circ) / kCircSpread +
-         std::max(0.0, edge_deficit - kEdgeMedian) / kEdgeSpread;
+  const double size =
+      std::min(1.0, std::sqrt(area / M_PI) / kCoverSpreadRadiusPx);
+  return size * (std::max(0.0, 1 - blob_area / area) / kAreaSpread +
+                 std::max(0.0, 1 - blob_circ / circ) / kCircSpread) +
+         std::sqrt(size) * std::max(0.0, edge_deficit - kEdgeMedian) /
+             kEdgeSpread;
 }
 
 double MarkerTracker::Impl::ReturningArea(const Leg& leg, const Slot& s,

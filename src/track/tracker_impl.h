@@ -79,6 +79,12 @@ constexpr double kNewTrackGateFactor = 2;
 // Markers smaller than this radius have noisier shapes: their shape
 // tolerance grows as this / radius, pixels.
 constexpr double kNoisyShapeRadiusPx = 8.0;
+// CoverScore's spreads (see TrackerOptions::returning_cover_score) were
+// measured on synth clips whose markers have radii of about 5-7 px (720p)
+// and 8-10 px (1080p); below this radius they widen with the marker's
+// shape noise, pixels. (A running clip's markers at 5 m are 4-4.8 px: the
+// far ankle of the 20 deg clip, whole, scored 2.26 with radius 4.8 px.)
+constexpr double kCoverSpreadRadiusPx = 5.0;
 // Weight of the area lost in a blob's shape loss (against 1 for the
 // roundness lost), divided by 1 + frames since the marker was seen.
 constexpr double kAreaLossWeight = 0.5;
@@ -277,6 +283,10 @@ struct MarkerTracker::Impl {
   // deficit beyond a whole marker's median, each in units of its spread over
   // whole markers (1 = their 1 % tail; see TrackerOptions::
   // returning_cover_score), summed.
+  // The spreads were measured on markers of kCoverSpreadRadiusPx and more;
+  // a smaller marker's area and roundness are noisier as 1 / radius, its
+  // outline deficit (a mean over its arc) as 1 / sqrt(radius), so its
+  // terms count for less.
   static double CoverScore(double blob_area, double blob_circ,
                            double edge_deficit, double area, double circ);
   // The walker's size change per frame: a running mean of the ratio of the

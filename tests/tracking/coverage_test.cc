@@ -233,15 +233,17 @@ TEST(Coverage, RecordedWalkAt30DegLightlyCovered) {
 }
 
 TEST(Coverage, RunningAt20DegIdentity) { ExpectIdentity("run20"); }
-// Measured: 0.982 of markers, left leg 0.957 (0.978 / 0.946 before
-// backfill took disc fits; 0.938 and 0.849 before partial re-acquisition:
-// the left waist was lost behind the arm for 12 frames, as on walk20).
-// Missed: the left knee at frame 29 (46 % covered, its fit 2.4 px off, sd
-// 0.69 px: refused by max_partial_sd_fraction), the left waist at 34 and
-// 37 (never seen whole, fits of sd 0.71 and 0.65 px: refused by
-// kUnsizedPartialMaxSdPx; taking them costs the 10-25 % bin 0.41 -> 0.58
-// px), the left ankle at 5 (whole, judged covered before the leg was
-// found, no fit).
+// Measured: 0.987 of markers, left leg 0.968 (0.982 / 0.957 while the
+// cover score's spreads did not widen for markers under 5 px: the left
+// ankle at frame 5, whole, radius 4.8 px, scored 2.26; 0.978 / 0.946
+// before backfill took disc fits; 0.938 and 0.849 before partial
+// re-acquisition: the left waist was lost behind the arm for 12 frames,
+// as on walk20). Missed: the left knee at frame 29 (46 % covered, its fit
+// 2.4 px off, sd 0.69 px: refused by max_partial_sd_fraction), the left
+// waist at 34 and 37 (never seen whole, radius 4.1 px, fits of sd 0.71
+// and 0.65 px, the one at 37 1.0 px off at 22 % covered: refused by
+// max_partial_sd_fraction and kUnsizedPartialMaxSdPx; taking them costs
+// the 10-25 % bin 0.41 -> 0.58 px).
 TEST(Coverage, DISABLED_RunningAt20DegRecall) { ExpectRecall("run20"); }
 TEST(Coverage, RunningAt20DegAccuracy) { ExpectAccuracy("run20"); }
 

@@ -95,7 +95,10 @@ struct TrackerOptions {
   // that pass the other gates score median 0.53, 95th percentile 2.25,
   // 3.9 at most (against the stale running area: 0.84, 5.5, 6.7, and a
   // marker refused stays refused); markers >= 5 % covered 2.6-6.9. A
-  // whole marker refused waits one more frame. 0 disables.
+  // whole marker refused waits one more frame. Markers smaller than those
+  // (radius under 5 px) have noisier shapes: their area and roundness terms
+  // scale with radius / 5 px, the outline's with its square root. 0
+  // disables.
   double returning_cover_score = 2.25;
   // A blob larger than this x the marker's running area has merged with
   // something: not a measurement.
