@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "pipeline/pipeline_test_util.h"
 
@@ -20,13 +21,15 @@ constexpr double kThighRelTol = 0.01;  // --thigh-length: mean within 1 %
 
 constexpr int kFrames = 60;  // 2 s at 30 fps
 
-EvalResult RunAndEvaluate(const std::string& name, const SynthOptions& synth,
-                          RunResult* run = nullptr,
-                          double thigh_length_m = 0.0) {
+EvalResult RunAndEvaluate(
+    const std::string& name, const SynthOptions& synth,
+    RunResult* run = nullptr, double thigh_length_m = 0.0,
+    const std::function<void(RunOptions*)>& adjust = nullptr) {
   const testing::Clip& clip = testing::MakeClip(name, synth);
   testing::TempDir out("run");
   RunOptions options = testing::RunOptionsFor(clip, out.str());
   options.thigh_length_m = thigh_length_m;
+  if (adjust) adjust(&options);
   RunResult result = Run(options);
   Trajectories3D truth = ReadTrajectoriesCsv(clip.truth());
   truth.unit = "m";
@@ -233,6 +236,62 @@ TEST(RunAccuracy, RecordedWalkLaterStretchNearLegMeetsTheTargets) {
   EXPECT_GE(near->coverage_pct, 95.0);
   EXPECT_LE(far->pmpjpe_pct_thigh, kRealPmpjpePct);
   EXPECT_LE(far->knee_rmse_deg, 3.8);  // achieved 3.45°
+}
+
+// Recorded motion no option was chosen on: the two BTK C3D trials
+// (tests/data/mocap, Plug-in Gait "Motion3" at 100 Hz and c3d.org's
+// sample09 at 60 Hz; the waist is each leg's hip joint centre), whole
+// trials (88 and 93 frames at 30 fps). Leg: coverage / P-MPJPE % / knee
+// RMSE deg, near and far; default (windows) | --clip-model --fit-partial:
+//   Motion3 0 deg:   100/5.02/5.63, 98.9/6.16/5.04 | 100/2.46/0.76,
+//   100/3.44/1.72 Motion3 20 deg:  100/5.51/4.50, 97.5/3.71/3.62 |
+//   100/2.90/0.79, 100/4.16/3.42 Motion3 45 deg:  100/7.59/8.33, 96.2/10.2/8.11
+//   | 100/3.34/0.93, 100/4.35/2.42 sample09 0 deg:
+//   100/7.55/3.21, 93.5/13.6/14.4 | 100/3.03/0.83, 96.8/8.59/5.15 sample09 20
+//   deg: 100/6.27/0.74, 98.9/15.1/12.7 | 100/4.90/1.25, 95.7/11.6/11.8 sample09
+//   45 deg: 100/8.57/2.24, 97.8/7.12/6.84 | 100/6.45/2.47, 97.8/6.36/6.93
+// The windows miss the near knee on every Motion3 view; the clip model
+// meets both targets on the near leg of every view but sample09's 45 deg
+// (6.45 %). sample09's far leg misses everywhere: its true thighs differ
+// by 14 % (0.470 and 0.410 m; Motion3 1.3 %, btk_Gait 0.7 %), against the
+// model's 3 % prior sd on the legs' difference (ClipModelOptions::
+// leg_length_sd). Asserted: the clip model's legs that meet the targets.
+SynthOptions HeldOutScenario(const std::string& file, double direction_deg) {
+  SynthOptions o = testing::DefaultScenario(direction_deg, 105);  // clamped
+  o.motion = MotionSource::kMocap;
+  o.mocap.path = std::string(COPLANAR_TEST_DATA_DIR) + "/mocap/" + file;
+  return o;
+}
+
+void ClipModelWithPartialFits(RunOptions* o) {
+  o->solve.clip.enabled = true;
+  o->track.detect.fit_partial = true;
+}
+
+TEST(RunAccuracy, HeldOutRecordedMotionUnderTheClipModel) {
+  const struct {
+    const char* file;
+    int direction;
+    bool far_leg_too;
+  } met[] = {{"btk_PiG_Motion3_FF.c3d", 0, true},
+             {"btk_PiG_Motion3_FF.c3d", 20, false},
+             {"btk_PiG_Motion3_FF.c3d", 45, true},
+             {"btk_c3dorg_sample09_PlugInC3D.c3d", 0, false}};
+  for (const auto& m : met) {
+    const std::string name =
+        std::string(m.file).substr(0, 10) + "-" + std::to_string(m.direction);
+    const EvalResult r =
+        RunAndEvaluate(name, HeldOutScenario(m.file, m.direction), nullptr, 0.0,
+                       ClipModelWithPartialFits);
+    for (const char* leg : {"right", "left"}) {
+      if (std::string(leg) == "left" && !m.far_leg_too) continue;
+      const LegMetrics* l = r.Find(leg);
+      ASSERT_NE(l, nullptr) << name;
+      EXPECT_GE(l->coverage_pct, kPlanarCoveragePct) << name << " " << leg;
+      EXPECT_LE(l->pmpjpe_pct_thigh, kRealPmpjpePct) << name << " " << leg;
+      EXPECT_LE(l->knee_rmse_deg, kRealKneeRmseDeg) << name << " " << leg;
+    }
+  }
 }
 
 // --thigh-length 0.44 on a clip whose true thigh is 0.44 m: metres.
