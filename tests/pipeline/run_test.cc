@@ -264,6 +264,26 @@ void ExpectCleanFailure(const testing::CommandResult& r,
   EXPECT_EQ(testing::CountEntries(out_dir), 0) << out_dir;
 }
 
+TEST(EvalBadInput, MissingPlanesOrBadCameraIsExitTwoNamingTheFile) {
+  const testing::Clip& clip = SmallClip();
+  testing::TempDir dir("eval-bad");
+  const std::string both =
+      "eval --truth " + clip.truth() + " --estimate " + clip.truth();
+  auto r = testing::RunCoplanar(both + " --planes " + (dir / "none.csv"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir / "none.csv"), std::string::npos) << r.output;
+  testing::WriteText(dir / "camera.yml", "%YAML:1.0\nimage_width: 640\n");
+  r = testing::RunCoplanar(both + " --camera " + (dir / "camera.yml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir / "camera.yml"), std::string::npos) << r.output;
+  // The clip's own camera.yml beside the truth is found by itself.
+  r = testing::RunCoplanar(both + " --json-only");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"coverage_over\": \"frames in the image\""),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(RunBadInput, VideoWithoutMarkers) {
   testing::TempDir dir("bad");
   {
