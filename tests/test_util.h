@@ -2,13 +2,16 @@
 // Shared test helpers: temporary folders, running the CLI, named tolerances.
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 namespace coplanar::testing {
 
@@ -90,6 +93,25 @@ inline int CountEntries(const std::string& dir) {
     ++n;
   }
   return n;
+}
+
+// scripts/render-blender's visible.csv: (frame, leg, joint) -> the
+// marker's own sphere is the first surface on the ray through its centre.
+inline std::map<std::tuple<int, std::string, std::string>, bool> ReadVisibleCsv(
+    const std::string& path) {
+  std::map<std::tuple<int, std::string, std::string>, bool> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream s(line);
+    int frame = 0, visible = 0;
+    std::string leg, joint;
+    s >> frame >> leg >> joint >> visible;
+    out[{frame, leg, joint}] = visible != 0;
+  }
+  return out;
 }
 
 }  // namespace coplanar::testing

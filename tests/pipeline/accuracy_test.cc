@@ -11,12 +11,11 @@
 namespace coplanar {
 namespace {
 
-// Acceptance thresholds of the issue.
-constexpr double kPlanarPmpjpePct = 1.5;  // % of thigh length
-constexpr double kPlanarKneeRmseDeg = 1.0;
-constexpr double kPlanarCoveragePct = 95.0;
-constexpr double kRealPmpjpePct = 5.0;
-constexpr double kRealKneeRmseDeg = 2.5;
+using testing::kMinCoveragePct;
+using testing::kPlanarKneeRmseDeg;
+using testing::kPlanarPmpjpePct;
+using testing::kRealKneeRmseDeg;
+using testing::kRealPmpjpePct;
 constexpr double kThighRelTol = 0.01;  // --thigh-length: mean within 1 %
 
 constexpr int kFrames = 60;  // 2 s at 30 fps
@@ -57,7 +56,7 @@ TEST(RunAccuracy, DefaultPlanarClipBothLegs) {
   SynthOptions synth;
   synth.preset = "ultrafast";
   const EvalResult r = RunAndEvaluate("default", synth);
-  ExpectQuality(r, kPlanarPmpjpePct, kPlanarKneeRmseDeg, kPlanarCoveragePct);
+  ExpectQuality(r, kPlanarPmpjpePct, kPlanarKneeRmseDeg, kMinCoveragePct);
 }
 
 // The planar gait in the other walking directions (20°: turned away from
@@ -69,7 +68,7 @@ TEST_P(PlanarDirection, MeetsThePlanarTargets) {
   const EvalResult r =
       RunAndEvaluate("default-" + std::to_string(direction),
                      testing::DefaultScenario(direction, kFrames));
-  ExpectQuality(r, kPlanarPmpjpePct, kPlanarKneeRmseDeg, kPlanarCoveragePct);
+  ExpectQuality(r, kPlanarPmpjpePct, kPlanarKneeRmseDeg, kMinCoveragePct);
 }
 
 // At 45° the far (left) leg: 95.0 % of the 60 frames (P-MPJPE 0.22 % of
@@ -151,7 +150,7 @@ TEST_P(NonPlanarDirection, NearLegMeetsTheRealMotionTargets) {
                      testing::NonPlanarScenario(direction, kFrames));
   const LegMetrics* near = r.Find("right");
   ASSERT_NE(near, nullptr);
-  EXPECT_GE(near->coverage_pct, kPlanarCoveragePct);
+  EXPECT_GE(near->coverage_pct, kMinCoveragePct);
   EXPECT_LE(near->pmpjpe_pct_thigh, kRealPmpjpePct);
   EXPECT_LE(near->knee_rmse_deg, kRealKneeRmseDeg);
 }
@@ -179,7 +178,7 @@ TEST_P(NonPlanarBothLegs, MeetTheRealMotionTargets) {
   const EvalResult r =
       RunAndEvaluate("nonplanar-" + std::to_string(direction),
                      testing::NonPlanarScenario(direction, kFrames));
-  ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, kPlanarCoveragePct);
+  ExpectQuality(r, kRealPmpjpePct, kRealKneeRmseDeg, kMinCoveragePct);
 }
 
 INSTANTIATE_TEST_SUITE_P(Directions, NonPlanarBothLegs,
@@ -287,7 +286,7 @@ TEST(RunAccuracy, HeldOutRecordedMotionUnderTheClipModel) {
       if (std::string(leg) == "left" && !m.far_leg_too) continue;
       const LegMetrics* l = r.Find(leg);
       ASSERT_NE(l, nullptr) << name;
-      EXPECT_GE(l->coverage_pct, kPlanarCoveragePct) << name << " " << leg;
+      EXPECT_GE(l->coverage_pct, kMinCoveragePct) << name << " " << leg;
       EXPECT_LE(l->pmpjpe_pct_thigh, kRealPmpjpePct) << name << " " << leg;
       EXPECT_LE(l->knee_rmse_deg, kRealKneeRmseDeg) << name << " " << leg;
     }

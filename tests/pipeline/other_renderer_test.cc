@@ -18,14 +18,11 @@
 namespace coplanar {
 namespace {
 
-// The targets of the synth scenarios (tests/pipeline/accuracy_test.cc).
-constexpr double kPlanarPmpjpePct = 1.5;
-constexpr double kPlanarKneeRmseDeg = 1.0;
-constexpr double kRealPmpjpePct = 5.0;
-constexpr double kRealKneeRmseDeg = 2.5;
-// Coverage of the frames where the leg's markers are in the image (the
-// issue "one model"'s 95 %).
-constexpr double kMinCoveragePct = 95.0;
+using testing::kMinCoveragePct;
+using testing::kPlanarKneeRmseDeg;
+using testing::kPlanarPmpjpePct;
+using testing::kRealKneeRmseDeg;
+using testing::kRealPmpjpePct;
 // Tracking a visible marker inside the image (issue 11): found in 99 % of
 // its frames.
 constexpr double kMinRecall = 0.99;
@@ -49,24 +46,6 @@ struct Outcome {
   double max_error_px = 0;
 };
 
-// visible.csv: (frame, leg, joint) -> visible.
-std::map<std::tuple<int, std::string, std::string>, bool> ReadVisible(
-    const std::string& path) {
-  std::map<std::tuple<int, std::string, std::string>, bool> out;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream s(line);
-    int frame, visible;
-    std::string leg, joint;
-    s >> frame >> leg >> joint >> visible;
-    out[{frame, leg, joint}] = visible != 0;
-  }
-  return out;
-}
-
 Outcome RunOn(const std::string& name, bool fit_partial) {
   const std::string dir = ClipDir(name);
   testing::Clip clip{dir};
@@ -84,7 +63,7 @@ Outcome RunOn(const std::string& name, bool fit_partial) {
       "blender " + name + (fit_partial ? " --fit-partial" : "");
   testing::PrintMetrics(label, o.metrics);
 
-  const auto visible = ReadVisible(dir + "/visible.csv");
+  const auto visible = testing::ReadVisibleCsv(dir + "/visible.csv");
   int found = 0;
   double sum_sq = 0;
   for (const MarkerTrack& m : run.tracks.markers) {

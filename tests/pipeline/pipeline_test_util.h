@@ -23,6 +23,14 @@ struct Clip {
   std::string truth() const { return dir + "/truth.csv"; }
 };
 
+// Acceptance thresholds of the scenario tests (issue 4; issue "one model"
+// for coverage): planar motion, and real (recorded or non-planar) motion.
+constexpr double kPlanarPmpjpePct = 1.5;  // % of thigh length
+constexpr double kPlanarKneeRmseDeg = 1.0;
+constexpr double kMinCoveragePct = 95.0;  // of the frames showing the leg
+constexpr double kRealPmpjpePct = 5.0;
+constexpr double kRealKneeRmseDeg = 2.5;
+
 // Synth options of the must-show scenarios (issue 4).
 inline SynthOptions DefaultScenario(double direction_deg, int frames) {
   SynthOptions o;  // planar gait, 1280x720

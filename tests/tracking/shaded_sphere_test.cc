@@ -29,6 +29,7 @@
 #include "coplanar/core/trajectories.h"
 #include "coplanar/detect/detector.h"
 #include "coplanar/video/video_reader.h"
+#include "test_util.h"
 
 namespace coplanar {
 namespace {
@@ -49,32 +50,13 @@ struct Pair {
   Eigen::Vector2d truth, found;
 };
 
-// visible.csv: (frame, leg, joint) -> the marker's own sphere is the
-// first surface on the ray through its centre.
-std::map<std::tuple<int, std::string, std::string>, bool> ReadVisible(
-    const std::string& path) {
-  std::map<std::tuple<int, std::string, std::string>, bool> out;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream s(line);
-    int frame = 0, visible = 0;
-    std::string leg, joint;
-    s >> frame >> leg >> joint >> visible;
-    out[{frame, leg, joint}] = visible != 0;
-  }
-  return out;
-}
-
 // Whole (not partial) detections nearest each visible marker's truth.
 std::vector<Pair> Measure(const std::string& dir, Camera* camera,
                           int* visible) {
   *camera = Camera::Load(dir + "/camera.yml");
   const MarkerSet markers = MarkerSet::Load(dir + "/markers.yml");
   const Trajectories3D truth = ReadTrajectoriesCsv(dir + "/truth.csv");
-  const auto seen = ReadVisible(dir + "/visible.csv");
+  const auto seen = testing::ReadVisibleCsv(dir + "/visible.csv");
   DetectOptions options;
   options.fit_partial = true;
   MarkerDetector detector(markers, options);
