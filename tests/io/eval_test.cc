@@ -168,14 +168,15 @@ TEST(Evaluate, HiddenKneeFramesAreReportedApart) {
   for (int i = 0; i < 60; ++i) {
     BendShank(&estimate, "right", i, i >= 10 && i < 20 ? 4.0 : 1.0);
   }
-  const LegMetrics* right = Evaluate(truth, estimate).Find("right");
+  const EvalResult all = Evaluate(truth, estimate);
+  const LegMetrics* right = all.Find("right");
   ASSERT_TRUE(right);
   EXPECT_EQ(right->knee_frames_hidden, 10);
   EXPECT_NEAR(right->knee_rmse_hidden_deg, 4.0, 1e-6);
   EXPECT_NEAR(right->knee_rmse_visible_deg, 1.0, 1e-6);
   EXPECT_NEAR(right->knee_rmse_deg, std::sqrt((10 * 16.0 + 50 * 1.0) / 60),
               1e-6);
-  const LegMetrics* left = Evaluate(truth, estimate).Find("left");
+  const LegMetrics* left = all.Find("left");
   EXPECT_EQ(left->knee_frames_hidden, 0);
   EXPECT_TRUE(std::isnan(left->knee_rmse_hidden_deg));
 
@@ -189,7 +190,8 @@ TEST(Evaluate, HiddenKneeFramesAreReportedApart) {
   }
   EvalOptions in_image;
   in_image.camera = Camera::FromFocal(1280, 720, 1000);
-  const LegMetrics* seen = Evaluate(truth, estimate, in_image).Find("right");
+  const EvalResult in_image_result = Evaluate(truth, estimate, in_image);
+  const LegMetrics* seen = in_image_result.Find("right");
   EXPECT_EQ(seen->knee_frames_hidden, 5);
   EXPECT_NEAR(seen->knee_rmse_hidden_deg, 4.0, 1e-6);
   EXPECT_NEAR(seen->knee_rmse_visible_deg, 1.0, 1e-6);
