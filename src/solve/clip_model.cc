@@ -16,6 +16,11 @@ namespace coplanar {
 
 namespace {
 
+// Where the legs' equal-length prior turns from normal to linear, in its
+// sds (ClipModelOptions::leg_length_sd): chosen on c3d.org sample09 (legs'
+// markers 14 % apart); at 1 sd (Cauchy) the treadmill's far leg drifts.
+constexpr double kLegLengthHuberSd = 2.0;
+
 using solve::Median;
 
 using clip::kClipSize;
@@ -351,7 +356,9 @@ void AddPelvis(const ClipModelOptions& options, double thigh, LegState* a,
       new ceres::AutoDiffCostFunction<clip::EqualLinks, 2, kClipSize,
                                       kClipSize>(
           new clip::EqualLinks(options.leg_length_sd * thigh)),
-      nullptr, a->clip.data(), b->clip.data());
+      // Huber at 2 sd: a real asymmetry of the markers (many sds) costs
+      // linearly, not quadratically (ClipModelOptions::leg_length_sd).
+      new ceres::HuberLoss(kLegLengthHuberSd), a->clip.data(), b->clip.data());
 }
 
 // The clip's unit: the legs' mean thigh stays `thigh`.

@@ -241,20 +241,27 @@ TEST(RunAccuracy, RecordedWalkLaterStretchNearLegMeetsTheTargets) {
 // (tests/data/mocap, Plug-in Gait "Motion3" at 100 Hz and c3d.org's
 // sample09 at 60 Hz; the waist is each leg's hip joint centre), whole
 // trials (88 and 93 frames at 30 fps). Leg: coverage / P-MPJPE % / knee
-// RMSE deg, near and far; default (windows) | --clip-model --fit-partial:
-//   Motion3 0 deg:   100/5.02/5.63, 98.9/6.16/5.04 | 100/2.46/0.76,
-//   100/3.44/1.72 Motion3 20 deg:  100/5.51/4.50, 97.5/3.71/3.62 |
-//   100/2.90/0.79, 100/4.16/3.42 Motion3 45 deg:  100/7.59/8.33, 96.2/10.2/8.11
-//   | 100/3.34/0.93, 100/4.35/2.42 sample09 0 deg:
-//   100/7.55/3.21, 93.5/13.6/14.4 | 100/3.03/0.83, 96.8/8.59/5.15 sample09 20
-//   deg: 100/6.27/0.74, 98.9/15.1/12.7 | 100/4.90/1.25, 95.7/11.6/11.8 sample09
-//   45 deg: 100/8.57/2.24, 97.8/7.12/6.84 | 100/6.45/2.47, 97.8/6.36/6.93
+// RMSE deg, near leg then far leg, default (windows) -> --clip-model
+// --fit-partial:
+//   Motion3 0 deg:   100/5.02/5.63, 98.9/6.16/5.04 -> 100/2.46/0.76,
+//                    100/3.44/1.72
+//   Motion3 20 deg:  100/5.51/4.50, 97.5/3.71/3.62 -> 100/2.90/0.79,
+//                    100/4.16/3.42
+//   Motion3 45 deg:  100/7.59/8.33, 96.2/10.2/8.11 -> 100/3.34/0.93,
+//                    100/4.35/2.42
+//   sample09 0 deg:  100/7.55/3.21, 93.5/13.6/14.4 -> 100/3.03/0.83,
+//                    96.8/8.59/5.15
+//   sample09 20 deg: 100/6.27/0.74, 98.9/15.1/12.7 -> 100/4.62/1.16,
+//                    97.8/6.10/5.05
+//   sample09 45 deg: 100/8.57/2.24, 97.8/7.12/6.84 -> 100/5.62/2.33,
+//                    97.8/5.80/6.98
 // The windows miss the near knee on every Motion3 view; the clip model
 // meets both targets on the near leg of every view but sample09's 45 deg
-// (6.45 %). sample09's far leg misses everywhere: its true thighs differ
-// by 14 % (0.470 and 0.410 m; Motion3 1.3 %, btk_Gait 0.7 %), against the
-// model's 3 % prior sd on the legs' difference (ClipModelOptions::
-// leg_length_sd). Asserted: the clip model's legs that meet the targets.
+// (5.62 %). sample09's far leg misses everywhere: its true thighs differ
+// by 14 % (0.470 and 0.410 m; Motion3 1.3 %, btk_Gait 0.7 %), 4.7 sds of
+// the model's prior on the legs' difference (ClipModelOptions::
+// leg_length_sd; its linear tail took the 20 deg far knee from 11.75 to
+// 5.05 deg). Asserted: the clip model's legs that meet the targets.
 SynthOptions HeldOutScenario(const std::string& file, double direction_deg) {
   SynthOptions o = testing::DefaultScenario(direction_deg, 105);  // clamped
   o.motion = MotionSource::kMocap;
@@ -291,6 +298,22 @@ TEST(RunAccuracy, HeldOutRecordedMotionUnderTheClipModel) {
       EXPECT_LE(l->knee_rmse_deg, kRealKneeRmseDeg) << name << " " << leg;
     }
   }
+}
+
+// sample09's far leg at 20 deg, whose markers put its thigh 14 % shorter
+// than the near one's: with a normal prior on the legs' equal lengths its
+// knee was 11.75 deg RMSE, with the prior's linear tail (ClipModelOptions::
+// leg_length_sd) 5.05 deg; asserted at that, so that a regression shows.
+TEST(RunAccuracy, HeldOutUnequalMarkerLegsAreNotForcedEqual) {
+  const EvalResult r = RunAndEvaluate(
+      "btk_c3dorg-20", HeldOutScenario("btk_c3dorg_sample09_PlugInC3D.c3d", 20),
+      nullptr, 0.0, ClipModelWithPartialFits);
+  const LegMetrics* near = r.Find("right");
+  const LegMetrics* far = r.Find("left");
+  ASSERT_TRUE(near && far);
+  EXPECT_LE(near->pmpjpe_pct_thigh, kRealPmpjpePct);  // 4.62 %
+  EXPECT_LE(near->knee_rmse_deg, kRealKneeRmseDeg);   // 1.16 deg
+  EXPECT_LE(far->knee_rmse_deg, 5.5);                 // 5.05 deg
 }
 
 // --thigh-length 0.44 on a clip whose true thigh is 0.44 m: metres.

@@ -106,7 +106,13 @@ struct ClipModelOptions {
   // leg lost its shank (0.70 of the truth's length).
   double link_length_sd = 0.01;
   // The two legs' thighs, and their shanks, equally long, relative sd,
-  // > 0.
+  // > 0. Normal within 2 sd, then a linear (Huber) tail: the lengths are
+  // between markers, and where each marker was stuck can differ between
+  // the legs far more than the legs do (BTK trials: 0.7 and 1.3 %; c3d.org
+  // sample09 14 %, which the normal prior pulled to a few %: far knee
+  // 11.75 -> 5.05 deg at 20 deg with the tail; docs/accuracy.md). A
+  // Cauchy tail gives way altogether: the treadmill's far leg, whose depth
+  // only this prior holds, then drifts away (ClipModel.Treadmill...).
   double leg_length_sd = 0.03;
   // A point whose sd across its ray (the part of its covariance the image
   // would fix) is larger than this is reported missing, thigh lengths,
