@@ -96,6 +96,29 @@ void AddRadiusPrior(const Eigen::Matrix<double, N, 1>& x, double floor,
   *jte += scale * jp * (a - prior_area_radius);
 }
 
+// The fit at the solution x (cx, cy, R, s, ...): its centre sd from the
+// normal matrix and the weights' noise, its covered fraction from the
+// observed weight against the model disc's.
+template <int N>
+DiscFit FitAtSolution(const Eigen::Matrix<double, N, 1>& x,
+                      const Eigen::Matrix<double, N, N>& normal, double noise2,
+                      double observed, double area_radius,
+                      const DiscFitOptions& options) {
+  DiscFit fit;
+  const Eigen::Matrix<double, N, N> cov =
+      options.correlated_pixels * noise2 * normal.inverse();
+  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
+  fit.ok = true;
+  fit.centre = x.template head<2>();
+  fit.radius = x[2];
+  fit.blur_px = x[3];
+  fit.area_radius = area_radius;
+  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
+  const double model = M_PI * fit.area_radius * fit.area_radius;
+  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
+  return fit;
+}
+
 }  // namespace
 
 DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
@@ -188,18 +211,8 @@ DiscFit FitDisc(const std::vector<float>& weight, int width, int height,
     x = next;
     if (converged) break;
   }
-  const Eigen::Matrix4d cov =
-      options.correlated_pixels * noise2 * normal.inverse();
-  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
-  fit.ok = true;
-  fit.centre = x.head<2>();
-  fit.radius = x[2];
-  fit.blur_px = x[3];
-  fit.area_radius = area_radius(x[2], x[3]);
-  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
-  const double model = M_PI * fit.area_radius * fit.area_radius;
-  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
-  return fit;
+  return FitAtSolution<4>(x, normal, noise2, observed, area_radius(x[2], x[3]),
+                          options);
 }
 
 namespace {
@@ -276,20 +289,9 @@ DiscFit OccludedFit(const Params& x,
                     Eigen::Matrix<double, kParams, kParams> normal,
                     double noise2, double observed, double area_radius,
                     const DiscFitOptions& options) {
-  DiscFit fit;
   for (int k = 0; k < kParams; ++k) normal(k, k) += 1e-9;
-  const Eigen::Matrix<double, kParams, kParams> cov =
-      options.correlated_pixels * noise2 * normal.inverse();
-  if (!cov.allFinite() || cov(0, 0) < 0 || cov(1, 1) < 0) return fit;
-  fit.ok = true;
-  fit.centre = x.head<2>();
-  fit.radius = x[2];
-  fit.blur_px = x[3];
-  fit.area_radius = area_radius;
-  fit.sd_px = std::sqrt(0.5 * (cov(0, 0) + cov(1, 1)));
-  const double model = M_PI * fit.area_radius * fit.area_radius;
-  fit.covered = std::clamp(1 - observed / model, 0.0, 1.0);
-  return fit;
+  return FitAtSolution<kParams>(x, normal, noise2, observed, area_radius,
+                                options);
 }
 
 }  // namespace
